@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Everything a contributor must keep green, in one command (README, "Test it").
+# Rust: format, lints, unit and integration tests. Python: the pytest end-to-end suite in
+# gcs-scripts/, from a virtual environment made from gcs-scripts/requirements.txt.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+cargo fmt --all --check
+cargo clippy --workspace --all-targets -- -D warnings
+cargo test --workspace
+
+# The end-to-end suite drives the release binary, as a user would.
+cargo build --release -p sitl-plant --bin x4
+venv=gcs-scripts/.venv
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r gcs-scripts/requirements.txt
+X4_BIN="$PWD/target/release/x4" "$venv/bin/python" -m pytest -q gcs-scripts/tests
