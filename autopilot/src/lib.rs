@@ -5,4 +5,5 @@
 //! microseconds. Control code is pure and deterministic: no clock, no socket, no
 //! unseeded randomness.
 
+pub mod formation;
 pub mod hal;

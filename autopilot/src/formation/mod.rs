@@ -1,0 +1,57 @@
+//! Formation flight: the chapter's triangular patterns and its three strategies.
+//!
+//! - [`FormationGeometry`] places slots on an equilateral lattice in 3-D (every nearest
+//!   neighbour at distance d, rows stepping by h vertically), for any number of vehicles.
+//! - [`LeaderPath`] is the leader's "Tracking" command: the chapter's sinusoid with a smooth
+//!   take-off and speed ramp, or a hold.
+//! - [`placement`] and [`anti_collision`] are the followers' strategies; [`FormationPlan`]
+//!   runs the whole reference graph in one pass per step, with the chapter's staggered starts.
+//!
+//! Everything here is pure: commands are functions of time and of the measured positions
+//! and velocities passed in.
+
+mod geometry;
+mod path;
+mod plan;
+mod smoothstep;
+mod strategy;
+
+pub use geometry::{FormationGeometry, SlotIndex};
+pub use path::{LeaderPath, SinusoidPath};
+pub use plan::{FormationPlan, Role, StartSchedule};
+pub use smoothstep::Quintic;
+pub use strategy::{anti_collision, placement};
+
+use nalgebra::Vector3;
+
+/// A kinematic reference: where a vehicle should be, how fast it should move and the
+/// acceleration to feed forward, in the world frame (NED).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reference {
+    /// Commanded position, m.
+    pub position: Vector3<f64>,
+    /// Commanded velocity, m/s.
+    pub velocity: Vector3<f64>,
+    /// Commanded acceleration (feed-forward), m/s².
+    pub acceleration: Vector3<f64>,
+}
+
+impl Reference {
+    /// Stand still at `position`.
+    pub fn hold(position: Vector3<f64>) -> Self {
+        Reference {
+            position,
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+        }
+    }
+}
+
+/// What the formation knows of one vehicle at this step (from its own telemetry).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VehicleFix {
+    /// Measured position, world NED, m.
+    pub position: Vector3<f64>,
+    /// Measured ground velocity, world NED, m/s.
+    pub velocity: Vector3<f64>,
+}
