@@ -4,4 +4,5 @@
 //! The physics is pure and deterministic: every step takes the whole state explicitly and
 //! returns the next one; randomness comes only from seeded generators.
 
+pub mod harness;
 pub mod physics;

@@ -1,0 +1,222 @@
+//! The figures of merit of a run, accumulated step by step: tracking error per vehicle,
+//! separation error per neighbour pair, torque saturation, tilt, fault recovery.
+
+use autopilot::formation::SlotIndex;
+use nalgebra::Vector3;
+use serde::Serialize;
+
+/// RMS and maximum of a non-negative quantity over a time window.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct WindowStat {
+    /// Root mean square over the samples in the window.
+    pub rms: f64,
+    /// Largest sample in the window.
+    pub max: f64,
+    #[serde(skip)]
+    sum_sq: f64,
+    #[serde(skip)]
+    count: u64,
+}
+
+impl WindowStat {
+    /// Adds one sample.
+    pub fn add(&mut self, x: f64) {
+        self.sum_sq += x * x;
+        self.count += 1;
+        self.max = self.max.max(x);
+        self.rms = (self.sum_sq / self.count as f64).sqrt();
+    }
+
+    /// Number of samples taken.
+    pub fn samples(&self) -> u64 {
+        self.count
+    }
+}
+
+/// How a vehicle rode out a fault that started at `start`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct FaultRecovery {
+    /// When the fault began, s.
+    pub start: f64,
+    /// Largest position error from the fault's start to the end of the run, m.
+    pub peak_error: f64,
+    /// Time from the fault's start until the error last left a 5 cm band, s
+    /// (0 if it never did; the run's remaining length if it never came back).
+    pub time_to_5cm: f64,
+}
+
+/// Per-vehicle figures.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct VehicleMetrics {
+    /// Vehicle index (0 the leader).
+    pub vehicle: usize,
+    /// |p − p_c| over the metric window, m.
+    pub position_error: WindowStat,
+    /// Total time any motor's applied torque sat at a torque limit (after t = 0.5 s), s.
+    pub torque_saturation_time: f64,
+    /// Largest tilt after the first 0.5 s, degrees.
+    pub max_tilt_deg: f64,
+    /// First time the tilt passed 90°, s, if it did.
+    pub tumbled_at: Option<f64>,
+    /// Fault recovery, for a vehicle with a fault.
+    pub fault: Option<FaultRecovery>,
+}
+
+/// Separation error of one neighbour pair.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairMetrics {
+    /// The two vehicles.
+    pub pair: (usize, usize),
+    /// The distance the formation asks for, m.
+    pub nominal: f64,
+    /// ||p_a − p_b| − nominal| over the metric window, m.
+    pub error: WindowStat,
+}
+
+/// Neighbour pairs of a triangular formation of `n` vehicles: every edge of the lattice
+/// (each pair at distance d), which for three vehicles is all three pairs. O(n).
+pub fn neighbour_pairs(n: usize) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for i in 0..n {
+        let s = SlotIndex::of_vehicle(i);
+        let candidates = [
+            (s.col < s.row).then(|| SlotIndex {
+                row: s.row,
+                col: s.col + 1,
+            }),
+            Some(SlotIndex {
+                row: s.row + 1,
+                col: s.col,
+            }),
+            Some(SlotIndex {
+                row: s.row + 1,
+                col: s.col + 1,
+            }),
+        ];
+        for c in candidates.into_iter().flatten() {
+            let j = c.vehicle();
+            if j < n {
+                pairs.push((i, j));
+            }
+        }
+    }
+    pairs
+}
+
+/// One vehicle's state at a step, as the metrics need it.
+#[derive(Debug, Clone, Copy)]
+pub struct MetricSample {
+    /// True position, m.
+    pub position: Vector3<f64>,
+    /// Position command, m.
+    pub command: Vector3<f64>,
+    /// Tilt of the body z axis from the vertical, rad.
+    pub tilt: f64,
+    /// Whether any motor torque sits at a limit this step.
+    pub torque_at_limit: bool,
+}
+
+/// Accumulates all figures of a run.
+#[derive(Debug, Clone)]
+pub struct MetricsRecorder {
+    window: (f64, f64),
+    dt: f64,
+    /// Per-vehicle figures so far.
+    pub vehicles: Vec<VehicleMetrics>,
+    /// Per-pair figures so far.
+    pub pairs: Vec<PairMetrics>,
+}
+
+impl MetricsRecorder {
+    /// A recorder for `n` vehicles; pairs at `spacing` (or none when `spacing` is None);
+    /// `faults` gives each faulted vehicle and its fault start.
+    pub fn new(
+        n: usize,
+        window: (f64, f64),
+        dt: f64,
+        spacing: Option<f64>,
+        faults: &[(usize, f64)],
+    ) -> Self {
+        let vehicles = (0..n)
+            .map(|i| VehicleMetrics {
+                vehicle: i,
+                fault: faults.iter().find(|f| f.0 == i).map(|f| FaultRecovery {
+                    start: f.1,
+                    ..Default::default()
+                }),
+                ..Default::default()
+            })
+            .collect();
+        let pairs = match spacing {
+            Some(d) => neighbour_pairs(n)
+                .into_iter()
+                .map(|pair| PairMetrics {
+                    pair,
+                    nominal: d,
+                    error: WindowStat::default(),
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        MetricsRecorder {
+            window,
+            dt,
+            vehicles,
+            pairs,
+        }
+    }
+
+    /// Takes one step's samples (one per vehicle, index order) at time `t`.
+    pub fn observe(&mut self, t: f64, samples: &[MetricSample]) {
+        let in_window = t >= self.window.0 - 1e-9 && t <= self.window.1 + 1e-9;
+        for (m, s) in self.vehicles.iter_mut().zip(samples) {
+            let e = (s.position - s.command).norm();
+            if in_window {
+                m.position_error.add(e);
+            }
+            if t >= 0.5 {
+                m.max_tilt_deg = m.max_tilt_deg.max(s.tilt.to_degrees());
+                if s.torque_at_limit {
+                    m.torque_saturation_time += self.dt;
+                }
+            }
+            if m.tumbled_at.is_none() && s.tilt > std::f64::consts::FRAC_PI_2 {
+                m.tumbled_at = Some(t);
+            }
+            if let Some(f) = m.fault.as_mut().filter(|f| t >= f.start) {
+                f.peak_error = f.peak_error.max(e);
+                if e > 0.05 {
+                    f.time_to_5cm = t - f.start;
+                }
+            }
+        }
+        if in_window {
+            for p in &mut self.pairs {
+                let d = (samples[p.pair.0].position - samples[p.pair.1].position).norm();
+                p.error.add((d - p.nominal).abs());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_stat_rms_and_max() {
+        let mut w = WindowStat::default();
+        for x in [3.0, 4.0] {
+            w.add(x);
+        }
+        assert!((w.rms - (12.5f64).sqrt()).abs() < 1e-12);
+        assert_eq!(w.max, 4.0);
+    }
+
+    #[test]
+    fn three_vehicles_have_three_pairs_and_six_have_nine() {
+        assert_eq!(neighbour_pairs(3), vec![(0, 1), (0, 2), (1, 2)]);
+        assert_eq!(neighbour_pairs(6).len(), 9);
+        assert_eq!(neighbour_pairs(1).len(), 0);
+    }
+}
