@@ -1,0 +1,297 @@
+//! Dryden turbulence, MIL-F-8785C low-altitude form, seeded and exactly discretised.
+
+use super::seeding::{RandomUse, seeded_rng};
+use nalgebra::Vector3;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+const FT: f64 = 0.3048;
+const KNOT: f64 = 1852.0 / 3600.0;
+
+/// Altitude below which the low-altitude scales are held, m (DESIGN.md §4: floored at 3 m;
+/// the MIL-F-8785C form is defined down to 10 ft).
+pub const MIN_ALTITUDE: f64 = 3.0;
+/// Top of the low-altitude form, m (1000 ft); higher altitudes are held at it.
+pub const MAX_ALTITUDE: f64 = 1000.0 * FT;
+/// Lowest convection speed V in the frozen-turbulence time scales L/V, m/s (DESIGN.md §4).
+pub const MIN_SPEED: f64 = 2.0;
+/// Length over which the airframe averages gusts: the post-filter's corner is V / 0.8 m.
+pub const AVERAGING_LENGTH: f64 = 0.8;
+
+/// Turbulence severity, by the wind speed at 20 ft it corresponds to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TurbulenceIntensity {
+    /// W₂₀ = 15 kt.
+    #[default]
+    Light,
+    /// W₂₀ = 30 kt.
+    Moderate,
+    /// W₂₀ = 45 kt.
+    Severe,
+}
+
+impl TurbulenceIntensity {
+    /// The wind speed at 20 ft, m/s.
+    pub fn w20(self) -> f64 {
+        KNOT * match self {
+            TurbulenceIntensity::Light => 15.0,
+            TurbulenceIntensity::Moderate => 30.0,
+            TurbulenceIntensity::Severe => 45.0,
+        }
+    }
+}
+
+/// Intensities σ (m/s) and scale lengths L (m) of the three components at one altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrydenScales {
+    /// σ_u = σ_v: horizontal intensity, m/s.
+    pub sigma_horizontal: f64,
+    /// σ_w: vertical intensity, m/s.
+    pub sigma_vertical: f64,
+    /// L_u = L_v: horizontal scale length, m.
+    pub length_horizontal: f64,
+    /// L_w: vertical scale length, m.
+    pub length_vertical: f64,
+}
+
+impl DrydenScales {
+    /// MIL-F-8785C low altitude at `altitude` m (clamped to [3 m, 1000 ft]): with h in ft,
+    /// L_w = h, L_u = L_v = h/(0.177 + 0.000823h)^1.2, σ_w = 0.1·W₂₀,
+    /// σ_u = σ_v = σ_w/(0.177 + 0.000823h)^0.4.
+    pub fn low_altitude(altitude: f64, intensity: TurbulenceIntensity) -> Self {
+        let h = altitude.clamp(MIN_ALTITUDE, MAX_ALTITUDE) / FT;
+        let base = 0.177 + 0.000823 * h;
+        let sigma_w = 0.1 * intensity.w20();
+        DrydenScales {
+            sigma_horizontal: sigma_w / base.powf(0.4),
+            sigma_vertical: sigma_w,
+            length_horizontal: h / base.powf(1.2) * FT,
+            length_vertical: h * FT,
+        }
+    }
+}
+
+/// e^{−x} Σ_{n>k} xⁿ/n! = 1 − e^{−x} Σ_{n≤k} xⁿ/n!, without cancellation for small x.
+fn exp_tail(x: f64, k: u32) -> f64 {
+    if x > 1.0 {
+        let mut partial = 0.0;
+        let mut term = 1.0;
+        for n in 0..=k {
+            if n > 0 {
+                term *= x / f64::from(n);
+            }
+            partial += term;
+        }
+        return 1.0 - (-x).exp() * partial;
+    }
+    let mut term = 1.0;
+    for n in 1..=k {
+        term *= x / f64::from(n);
+    }
+    let mut sum = 0.0;
+    let mut n = k + 1;
+    loop {
+        term *= x / f64::from(n);
+        sum += term;
+        if term < 1e-17 * sum {
+            break;
+        }
+        n += 1;
+    }
+    (-x).exp() * sum
+}
+
+/// The Dryden v/w shaping filter (1 + √3 Ts)/(1 + Ts)² in dimensionless time s = t/T,
+/// scaled to unit variance: x₂' = −x₂ + ξ, x₁' = −x₁ + x₂, y = √3 x₂ + (1 − √3) x₁.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SecondOrder {
+    x1: f64,
+    x2: f64,
+}
+
+impl SecondOrder {
+    fn stationary(rng: &mut ChaCha8Rng) -> Self {
+        // Stationary covariance [[1/4, 1/4], [1/4, 1/2]] = L Lᵀ with L = [[1/2, 0], [1/2, 1/2]].
+        let (a, b): (f64, f64) = (StandardNormal.sample(rng), StandardNormal.sample(rng));
+        SecondOrder {
+            x1: 0.5 * a,
+            x2: 0.5 * a + 0.5 * b,
+        }
+    }
+
+    fn output(&self) -> f64 {
+        let s3 = 3f64.sqrt();
+        s3 * self.x2 + (1.0 - s3) * self.x1
+    }
+
+    /// Exact step of Δ = dt/T: Φ = e^{−Δ}[[1, Δ], [0, 1]], noise covariance
+    /// Q = ∫₀^Δ e^{−2s}[[s², s], [s, 1]] ds, sampled through its Cholesky factor.
+    fn advance(&mut self, delta: f64, rng: &mut ChaCha8Rng) {
+        let e = (-delta).exp();
+        let x1 = e * (self.x1 + delta * self.x2);
+        let x2 = e * self.x2;
+        let x = 2.0 * delta;
+        let q11 = exp_tail(x, 2) / 4.0;
+        let q12 = exp_tail(x, 1) / 4.0;
+        let q22 = exp_tail(x, 0) / 2.0;
+        let l11 = q11.sqrt();
+        let l21 = q12 / l11;
+        let l22 = (q22 - l21 * l21).max(0.0).sqrt();
+        let (a, b): (f64, f64) = (StandardNormal.sample(rng), StandardNormal.sample(rng));
+        self.x1 = x1 + l11 * a;
+        self.x2 = x2 + l21 * a + l22 * b;
+    }
+}
+
+/// Critically damped second-order low-pass, discretised exactly for a held input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LowPass {
+    y: f64,
+    rate: f64,
+}
+
+impl LowPass {
+    fn advance(&mut self, input: f64, omega: f64, dt: f64) {
+        let wt = omega * dt;
+        let e = (-wt).exp();
+        let err = self.y - input;
+        let y = e * ((1.0 + wt) * err + dt * self.rate);
+        let rate = e * (-omega * wt * err + (1.0 - wt) * self.rate);
+        self.y = input + y;
+        self.rate = rate;
+    }
+}
+
+/// Seeded Dryden turbulence for one vehicle, as a velocity offset in NED.
+///
+/// Each component is a unit-variance shaping filter (u: first order, v and w: the Dryden
+/// second-order form) in time scaled by T = L/V, driven by unit-intensity Gaussian white
+/// noise and discretised exactly (so the statistics do not depend on dt), then multiplied
+/// by σ at the vehicle's altitude: the MIL-F-8785C spectra with the variance exactly σ².
+/// u is taken along north, v east, w down (at low altitude the horizontal intensities are
+/// equal, and a hovering vehicle has no flight direction to align them with). The sum then
+/// passes a critically damped low-pass at ω = V/0.8 m: the airframe averages gusts over its
+/// size, and the accelerations the offset demands stay bounded. V = max(ground speed, 2 m/s).
+/// The filters start from their stationary distributions, so turbulence is at full strength
+/// from t = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Turbulence {
+    intensity: TurbulenceIntensity,
+    rng: ChaCha8Rng,
+    u: f64,
+    v: SecondOrder,
+    w: SecondOrder,
+    scales: DrydenScales,
+    lowpass: [LowPass; 3],
+}
+
+impl Turbulence {
+    /// Turbulence of `intensity` for vehicle `vehicle_index` of a run seeded `seed`, at
+    /// `altitude` m to begin with.
+    pub fn new(
+        intensity: TurbulenceIntensity,
+        seed: u64,
+        vehicle_index: usize,
+        altitude: f64,
+    ) -> Self {
+        let mut rng = seeded_rng(seed, vehicle_index, RandomUse::Turbulence);
+        let u = StandardNormal.sample(&mut rng);
+        let v = SecondOrder::stationary(&mut rng);
+        let w = SecondOrder::stationary(&mut rng);
+        let scales = DrydenScales::low_altitude(altitude, intensity);
+        let mut t = Turbulence {
+            intensity,
+            rng,
+            u,
+            v,
+            w,
+            scales,
+            lowpass: [LowPass { y: 0.0, rate: 0.0 }; 3],
+        };
+        let raw = t.raw();
+        for (lp, r) in t.lowpass.iter_mut().zip(raw.iter()) {
+            lp.y = *r;
+        }
+        t
+    }
+
+    /// The severity.
+    pub fn intensity(&self) -> TurbulenceIntensity {
+        self.intensity
+    }
+
+    /// The Dryden velocity before the airframe low-pass, NED, m/s.
+    pub fn raw(&self) -> Vector3<f64> {
+        Vector3::new(
+            self.scales.sigma_horizontal * self.u,
+            self.scales.sigma_horizontal * self.v.output(),
+            self.scales.sigma_vertical * self.w.output(),
+        )
+    }
+
+    /// The turbulence velocity offset now (after the low-pass), NED, m/s.
+    pub fn output(&self) -> Vector3<f64> {
+        Vector3::new(self.lowpass[0].y, self.lowpass[1].y, self.lowpass[2].y)
+    }
+
+    /// The scales in force (those of the altitude at the last advance).
+    pub fn scales(&self) -> DrydenScales {
+        self.scales
+    }
+
+    /// Advances by `dt` s for a vehicle at `altitude` m moving at `ground_speed` m/s.
+    pub fn advance(&mut self, dt: f64, altitude: f64, ground_speed: f64) {
+        let speed = ground_speed.max(MIN_SPEED);
+        let raw = self.raw();
+        let omega = speed / AVERAGING_LENGTH;
+        for (lp, r) in self.lowpass.iter_mut().zip(raw.iter()) {
+            lp.advance(*r, omega, dt);
+        }
+        self.scales = DrydenScales::low_altitude(altitude, self.intensity);
+        let du = dt * speed / self.scales.length_horizontal;
+        let a = (-du).exp();
+        let n: f64 = StandardNormal.sample(&mut self.rng);
+        self.u = a * self.u + exp_tail(2.0 * du, 0).sqrt() * n;
+        self.v
+            .advance(dt * speed / self.scales.length_horizontal, &mut self.rng);
+        self.w
+            .advance(dt * speed / self.scales.length_vertical, &mut self.rng);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scales_at_2_m_match_notes_4() {
+        // notes §4 quotes the unfloored values at 2 m: L_u 15.4 m, σ_u 1.52 m/s, σ_w 0.77 m/s.
+        let h = 2.0 / FT;
+        let base: f64 = 0.177 + 0.000823 * h;
+        assert!((h / base.powf(1.2) * FT - 15.4).abs() < 0.05);
+        let s = DrydenScales::low_altitude(2.0, TurbulenceIntensity::Light);
+        assert!((s.sigma_vertical - 0.772).abs() < 1e-3);
+        assert_eq!(
+            s,
+            DrydenScales::low_altitude(3.0, TurbulenceIntensity::Light)
+        );
+    }
+
+    #[test]
+    fn exp_tail_agrees_with_the_direct_formula_and_its_series() {
+        for x in [0.3_f64, 0.99, 1.5, 7.0] {
+            let direct1 = 1.0 - (-x).exp() * (1.0 + x);
+            let direct2 = 1.0 - (-x).exp() * (1.0 + x + x * x / 2.0);
+            assert!((exp_tail(x, 1) / direct1 - 1.0).abs() < 1e-12);
+            assert!((exp_tail(x, 2) / direct2 - 1.0).abs() < 1e-12);
+        }
+        // where the direct formula cancels, the leading terms of the series
+        let x = 1e-4_f64;
+        let series1 = x * x / 2.0 - x.powi(3) / 3.0 + x.powi(4) / 8.0;
+        let series2 = x.powi(3) / 6.0 - x.powi(4) / 8.0;
+        assert!((exp_tail(x, 1) / series1 - 1.0).abs() < 1e-11);
+        assert!((exp_tail(x, 2) / series2 - 1.0).abs() < 1e-7);
+    }
+}
