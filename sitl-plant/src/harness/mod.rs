@@ -1,6 +1,11 @@
 //! The harness: runs autopilots against the plant in lockstep, logs every step, computes
 //! the figures of merit and draws the chapter's figures.
 
+pub mod builtin;
 pub mod figures;
 pub mod log;
 pub mod metrics;
+pub mod scenario;
+
+pub use builtin::{BUILTIN, builtin};
+pub use scenario::{Commands, Scenario, ScenarioError};

@@ -1,0 +1,177 @@
+//! The built-in scenarios of DESIGN.md §4: `hover`, `step`, `paper`, `paper-nofault` and
+//! `formation` (N vehicles).
+
+use super::scenario::{
+    Commands, FaultChoice, FaultConfig, GustConfig, Scenario, SensorChoice, StepCommand, WindConfig,
+};
+use crate::physics::VehicleParams;
+use autopilot::formation::{FormationGeometry, LeaderPath, SinusoidPath, StartSchedule};
+
+/// Names accepted by `x4 sim`, with a line about each.
+pub const BUILTIN: [(&str, &str); 5] = [
+    (
+        "hover",
+        "one vehicle takes off from the ground to 2 m and holds; 15 s, no wind, no fault",
+    ),
+    (
+        "step",
+        "one vehicle: take-off, then 1 m steps in x, y and up, then a 90° yaw step; 25 s",
+    ),
+    (
+        "paper",
+        "the chapter's section 7: 3 vehicles, sinusoid at 2 m/s, gusts, 50 % torque loss on follower 1 at 4 s",
+    ),
+    ("paper-nofault", "`paper` without the motor fault"),
+    (
+        "formation",
+        "the `paper` flight with N vehicles (--vehicles N) in the triangular pattern",
+    ),
+];
+
+/// The built-in scenario `name` for `vehicles` vehicles (only `formation` uses the count).
+pub fn builtin(name: &str, vehicles: Option<usize>) -> Option<Scenario> {
+    match name {
+        "hover" => Some(hover()),
+        "step" => Some(step()),
+        "paper" => Some(paper(true)),
+        "paper-nofault" => Some(paper(false)),
+        "formation" => {
+            let mut s = paper(false);
+            s.name = "formation".into();
+            s.description = "the paper flight with N vehicles in the triangular pattern".into();
+            s.vehicles = vehicles.unwrap_or(3);
+            Some(s)
+        }
+        _ => None,
+    }
+}
+
+/// The chapter's wind (DESIGN.md §4): steady (−1, 0, 0) m/s, a +2 m/s east gust from 3 s
+/// for 1.5 s and a +1 m/s down gust from 5.5 s for 1 s.
+pub fn chapter_wind() -> WindConfig {
+    WindConfig {
+        steady: [-1.0, 0.0, 0.0],
+        gusts: vec![
+            GustConfig {
+                start: 3.0,
+                duration: 1.5,
+                amplitude: [0.0, 2.0, 0.0],
+            },
+            GustConfig {
+                start: 5.5,
+                duration: 1.0,
+                amplitude: [0.0, 0.0, 1.0],
+            },
+        ],
+        ..WindConfig::default()
+    }
+}
+
+fn hover() -> Scenario {
+    Scenario {
+        name: "hover".into(),
+        description: BUILTIN[0].1.into(),
+        duration: 15.0,
+        dt: 0.001,
+        vehicles: 1,
+        vehicle: VehicleParams::default(),
+        commands: Commands::Formation {
+            geometry: FormationGeometry::default(),
+            path: LeaderPath::Hover {
+                origin: [0.0; 3],
+                altitude: 2.0,
+                climb_time: 2.0,
+            },
+            schedule: StartSchedule::default(),
+        },
+        wind: WindConfig::default(),
+        faults: Vec::new(),
+        sensors: SensorChoice::Ideal,
+        metric_window: [10.0, 15.0],
+    }
+}
+
+fn step() -> Scenario {
+    let s = |at: f64, offset: [f64; 3], yaw_deg: f64| StepCommand {
+        at,
+        offset,
+        yaw_deg,
+    };
+    Scenario {
+        name: "step".into(),
+        description: BUILTIN[1].1.into(),
+        duration: 25.0,
+        commands: Commands::Steps {
+            takeoff_altitude: 2.0,
+            climb_time: 2.0,
+            steps: vec![
+                s(5.0, [1.0, 0.0, 0.0], 0.0),
+                s(10.0, [1.0, 1.0, 0.0], 0.0),
+                s(15.0, [1.0, 1.0, -1.0], 0.0),
+                s(20.0, [1.0, 1.0, -1.0], 90.0),
+            ],
+        },
+        metric_window: [5.0, 25.0],
+        ..hover()
+    }
+}
+
+fn paper(with_fault: bool) -> Scenario {
+    Scenario {
+        name: if with_fault { "paper" } else { "paper-nofault" }.into(),
+        description: if with_fault {
+            BUILTIN[2].1
+        } else {
+            BUILTIN[3].1
+        }
+        .into(),
+        duration: 10.0,
+        vehicles: 3,
+        commands: Commands::Formation {
+            geometry: FormationGeometry::default(),
+            path: LeaderPath::Sinusoid(SinusoidPath::default()),
+            schedule: StartSchedule::default(),
+        },
+        wind: chapter_wind(),
+        faults: if with_fault {
+            vec![FaultConfig {
+                vehicle: 1,
+                rotor: 1,
+                start: 4.0,
+                end: None,
+                kind: FaultChoice::TorqueEfficiency,
+                factor: Some(0.5),
+            }]
+        } else {
+            Vec::new()
+        },
+        metric_window: [6.0, 10.0],
+        ..hover()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_is_valid() {
+        for (name, _) in BUILTIN {
+            let s = builtin(name, Some(7)).unwrap();
+            s.validate("built-in")
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+        assert_eq!(builtin("formation", Some(7)).unwrap().vehicles, 7);
+        assert!(builtin("nope", None).is_none());
+    }
+
+    #[test]
+    fn builtins_survive_a_toml_round_trip() {
+        for (name, _) in BUILTIN {
+            let s = builtin(name, None).unwrap();
+            let text = toml::to_string(&s).unwrap();
+            let back = Scenario::from_toml_str(&text, "round-trip").unwrap();
+            assert_eq!(back, s, "{name}");
+        }
+    }
+}
