@@ -5,5 +5,6 @@
 //! microseconds. Control code is pure and deterministic: no clock, no socket, no
 //! unseeded randomness.
 
+pub mod control;
 pub mod formation;
 pub mod hal;

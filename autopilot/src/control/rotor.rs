@@ -1,0 +1,241 @@
+//! Loop 3, rotor speed (chapter eqs. 70–79): desired rotor speeds → motor torques.
+//!
+//! Per rotor: ε = Ω_d − Ω, σ = k_p ε + k_i∫ε, ψ₀ = k_i ε (no Ω̇_d feed-forward: with the motor
+//! reaction it closes an algebraic yaw loop, recipe P1), u = Ω̇_cmd = (ψ₀ + v̂ + Kσ)/k_p. The
+//! observer runs on χ = −Ω with the acceleration the commanded torque explains, so v̂ is the lost
+//! rotor acceleration; from it the loop learns each rotor's effectiveness η (a torque loss shows as
+//! η < 1). Slew-priority desaturation (recipe §8.1): the rotors' acceleration is the binding limit,
+//! so the differential between the four rotors (attitude) is kept before their common part.
+
+use super::desaturation::fit_common_mode;
+use super::integrator::ConditionalIntegrator;
+use super::model::AirframeModel;
+use super::poles::{LoopGains, PolePattern};
+use super::smdo::{SmdoChannel, SmdoParams};
+use crate::hal::ROTOR_COUNT;
+use serde::{Deserialize, Serialize};
+
+/// Tuning of the rotor-speed loop.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RotorTuning {
+    /// Pole pattern (second order: double real pole).
+    pub pattern: PolePattern,
+    /// Pole scale, rad/s.
+    pub omega: f64,
+    /// Observer (ρ in rad/s²).
+    pub observer: SmdoParams,
+    /// Clamp of ∫ε, rad.
+    pub integral_clamp: f64,
+    /// Keep the rotors' acceleration differential before their common part.
+    pub slew_priority: bool,
+    /// Learn the rotor effectiveness η from the observer.
+    pub learn_effectiveness: bool,
+    /// Time constant of η's low-pass, s.
+    pub effectiveness_time_constant: f64,
+    /// Bounds of η.
+    pub effectiveness_min: f64,
+    /// Bounds of η.
+    pub effectiveness_max: f64,
+    /// η is updated only while the commanded torque exceeds this, N·m.
+    pub effectiveness_torque_min: f64,
+    /// Lower a weak rotor's allocator speed bound to where η·τ_max balances its drag.
+    pub effectiveness_speed_bound: bool,
+}
+
+/// State of the four rotor loops.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RotorLoop {
+    gains: LoopGains,
+    observer: [SmdoChannel; ROTOR_COUNT],
+    integral: [ConditionalIntegrator; ROTOR_COUNT],
+    eta: [f64; ROTOR_COUNT],
+    last_torque: [f64; ROTOR_COUNT],
+    slew_limited: bool,
+}
+
+impl RotorLoop {
+    /// Loops at rest, observers started at s = 0 for the measured speeds `omega`.
+    pub fn new(t: &RotorTuning, omega: &[f64; ROTOR_COUNT]) -> Self {
+        RotorLoop {
+            gains: t.pattern.gains(t.omega),
+            observer: std::array::from_fn(|i| SmdoChannel::init(-omega[i])),
+            integral: [ConditionalIntegrator::default(); ROTOR_COUNT],
+            eta: [1.0; ROTOR_COUNT],
+            last_torque: [0.0; ROTOR_COUNT],
+            slew_limited: false,
+        }
+    }
+
+    /// Learned effectiveness η of each rotor (1 healthy, 0.5 after a 50 % torque loss).
+    pub fn effectiveness(&self) -> [f64; ROTOR_COUNT] {
+        self.eta
+    }
+
+    /// Observer s of each rotor.
+    pub fn s(&self) -> [f64; ROTOR_COUNT] {
+        std::array::from_fn(|i| self.observer[i].s())
+    }
+
+    /// Observer v̂ of each rotor (lost rotor acceleration, rad/s²).
+    pub fn v_hat(&self) -> [f64; ROTOR_COUNT] {
+        std::array::from_fn(|i| self.observer[i].v_hat())
+    }
+
+    /// Whether slew priority changed the command at the last tick.
+    pub fn slew_limited(&self) -> bool {
+        self.slew_limited
+    }
+
+    /// Upper speed bound per rotor for the allocator: where η·τ_max balances drag and friction.
+    pub fn speed_bounds(&self, t: &RotorTuning, model: &AirframeModel) -> [f64; ROTOR_COUNT] {
+        std::array::from_fn(|i| {
+            if t.effectiveness_speed_bound {
+                model.steady_speed(self.eta[i].min(1.0) * model.torque_max)
+            } else {
+                f64::INFINITY
+            }
+        })
+    }
+
+    /// Motor torques that drive the measured speeds `omega` to `omega_d`.
+    pub fn command(
+        &mut self,
+        t: &RotorTuning,
+        model: &AirframeModel,
+        omega_d: &[f64; ROTOR_COUNT],
+        omega: &[f64; ROTOR_COUNT],
+        dt: f64,
+    ) -> [f64; ROTOR_COUNT] {
+        let g = self.gains;
+        let jz = model.rotor_inertia;
+        let mut u = [0.0; ROTOR_COUNT];
+        let mut eps = [0.0; ROTOR_COUNT];
+        let mut drag = [0.0; ROTOR_COUNT];
+        for i in 0..ROTOR_COUNT {
+            self.observer[i].observe(&t.observer, -omega[i], dt);
+            self.learn(t, i, jz, dt);
+            eps[i] = omega_d[i] - omega[i];
+            let sigma = g.k_p * eps[i] + g.k_i * self.integral[i].value;
+            u[i] = (g.k_i * eps[i] + self.observer[i].v_hat() + g.k * sigma) / g.k_p;
+            drag[i] = model.steady_torque(omega[i]);
+        }
+        let eta = if t.learn_effectiveness {
+            self.eta
+        } else {
+            [1.0; ROTOR_COUNT]
+        };
+        // residual loss the learned η does not explain, as an acceleration
+        let resid: [f64; ROTOR_COUNT] = std::array::from_fn(|i| {
+            self.observer[i].v_hat() - (1.0 - eta[i]) * self.last_torque[i] / jz
+        });
+        // desired actual accelerations and what the torque limits allow
+        let a: [f64; ROTOR_COUNT] = std::array::from_fn(|i| u[i] - self.observer[i].v_hat());
+        let lo: [f64; ROTOR_COUNT] =
+            std::array::from_fn(|i| (eta[i] * model.torque_min - drag[i]) / jz - resid[i]);
+        let hi: [f64; ROTOR_COUNT] =
+            std::array::from_fn(|i| (eta[i] * model.torque_max - drag[i]) / jz - resid[i]);
+        let a_fit = if t.slew_priority {
+            let mean = a.iter().sum::<f64>() / ROTOR_COUNT as f64;
+            let diff = std::array::from_fn(|i| a[i] - mean);
+            fit_common_mode(mean, &diff, &lo, &hi).values
+        } else {
+            a
+        };
+        let changed = (0..ROTOR_COUNT).any(|i| (a_fit[i] - a[i]).abs() > 1e-9 * (1.0 + a[i].abs()));
+        self.slew_limited = t.slew_priority && changed;
+        let mut torque = [0.0; ROTOR_COUNT];
+        for i in 0..ROTOR_COUNT {
+            let raw = (jz * (a_fit[i] + resid[i]) + drag[i]) / eta[i];
+            torque[i] = raw.clamp(model.torque_min, model.torque_max);
+            let clipped_up = raw >= model.torque_max && eps[i] > 0.0;
+            let clipped_down = raw <= model.torque_min && eps[i] < 0.0;
+            let lim = crate::control::integrator::IntegratorLimits {
+                zone: f64::INFINITY,
+                clamp: t.integral_clamp,
+            };
+            self.integral[i].step(
+                &lim,
+                eps[i],
+                clipped_up || clipped_down || self.slew_limited,
+                dt,
+            );
+            // back-calculation: the torque actually commanded, after every limit
+            self.observer[i].advance(-(torque[i] - drag[i]) / jz, dt);
+        }
+        self.last_torque = torque;
+        torque
+    }
+
+    /// η ← low-pass(1 − j_z·v̂/τ), from the torque commanded over the step v̂ has just observed.
+    fn learn(&mut self, t: &RotorTuning, i: usize, jz: f64, dt: f64) {
+        if !t.learn_effectiveness || self.last_torque[i] <= t.effectiveness_torque_min {
+            return;
+        }
+        let raw = 1.0 - jz * self.observer[i].v_hat() / self.last_torque[i];
+        let a = 1.0 - (-dt / t.effectiveness_time_constant.max(dt)).exp();
+        self.eta[i] =
+            (self.eta[i] + a * (raw - self.eta[i])).clamp(t.effectiveness_min, t.effectiveness_max);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn tuning() -> RotorTuning {
+        RotorTuning {
+            pattern: PolePattern::DoubleReal,
+            omega: 13.6,
+            observer: SmdoParams {
+                rho: 1350.0,
+                beta: 300.0,
+                tau: 0.003,
+            },
+            integral_clamp: 0.5,
+            slew_priority: true,
+            learn_effectiveness: true,
+            effectiveness_time_constant: 0.1,
+            effectiveness_min: 0.2,
+            effectiveness_max: 1.2,
+            effectiveness_torque_min: 0.02,
+            effectiveness_speed_bound: true,
+        }
+    }
+
+    /// A lone rotor (j_z Ω̇ = η τ − k_Q Ω² − c_v Ω) holds its speed through a 50 % torque loss,
+    /// doubles its torque, and learns η = 0.5.
+    #[test]
+    fn a_rotor_learns_a_torque_loss_and_doubles_its_torque() {
+        let m = AirframeModel::x4();
+        let t = tuning();
+        let dt = 1e-3;
+        let w_h = m.hover_speed();
+        let mut w = [w_h; 4];
+        let mut l = RotorLoop::new(&t, &w);
+        let mut before = 0.0;
+        let mut tau = [0.0; 4];
+        for k in 0..6000 {
+            let loss = if k >= 2000 { 0.5 } else { 1.0 };
+            tau = l.command(&t, &m, &[w_h; 4], &w, dt);
+            if k == 1999 {
+                before = tau[0];
+            }
+            for i in 0..4 {
+                let eta = if i == 0 { loss } else { 1.0 };
+                w[i] += dt * (eta * tau[i] - m.steady_torque(w[i])) / m.rotor_inertia;
+            }
+        }
+        assert!((w[0] - w_h).abs() < 0.5, "speed {}", w[0]);
+        assert!(
+            (tau[0] / before - 2.0).abs() < 0.02,
+            "torque ratio {}",
+            tau[0] / before
+        );
+        assert!(
+            (l.effectiveness()[0] - 0.5).abs() < 0.02,
+            "η {:?}",
+            l.effectiveness()
+        );
+        assert!((l.effectiveness()[1] - 1.0).abs() < 1e-3);
+    }
+}

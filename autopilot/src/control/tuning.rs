@@ -1,0 +1,162 @@
+//! Every tuning value of the flight controller in one serde-able struct, with its default.
+//!
+//! The default is the prototype's round-2 tuning (recipe §8.2, found by a search scored on the
+//! whole robustness matrix), replicated value for value; values the recipe does not give (the yaw
+//! reference, the acceleration-jump threshold) are marked. Units are SI and stated per field in
+//! the loops' own tuning types. No scenario carries gains of its own.
+
+use super::allocation::AllocationTuning;
+use super::attitude::AttitudeTuning;
+use super::attitude_reference::AttitudeReferenceTuning;
+use super::integrator::IntegratorLimits;
+use super::pid::PidTuning;
+use super::poles::PolePattern;
+use super::position_reference::PositionReferenceTuning;
+use super::rotor::RotorTuning;
+use super::shaping::JerkLimits;
+use super::smdo::SmdoParams;
+use super::translation::TranslationTuning;
+use serde::{Deserialize, Serialize};
+
+/// The whole tuning: shaping, the three SMDO loops, the shared allocation and rotor loop, the PID.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Tuning {
+    /// Jerk-limited position reference (both controllers track it).
+    pub position_reference: PositionReferenceTuning,
+    /// Jerk-limited yaw reference (rad, rad/s, rad/s², rad/s³; both controllers).
+    pub yaw_reference: JerkLimits,
+    /// SMDO loop 1.
+    pub translation: TranslationTuning,
+    /// Thrust-direction reference between loops 1 and 2.
+    pub attitude_reference: AttitudeReferenceTuning,
+    /// SMDO loop 2.
+    pub attitude: AttitudeTuning,
+    /// Allocation (shared).
+    pub allocation: AllocationTuning,
+    /// SMDO loop 3, the rotor-speed loop (shared: the PID baseline flies on it too).
+    pub rotor: RotorTuning,
+    /// The PID baseline's position, velocity, attitude and rate loops.
+    pub pid: PidTuning,
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Tuning {
+            position_reference: PositionReferenceTuning {
+                enabled: true,
+                limits: JerkLimits {
+                    k: 3.09,
+                    k_v: 5.01,
+                    speed: 0.538,
+                    accel: 0.869,
+                    jerk: 15.3,
+                },
+                jump_position: 0.005,
+                jump_velocity: 0.02,
+                // not in the recipe: a smooth command changes its acceleration by ≲ 0.02 m/s² per ms
+                jump_acceleration: 0.1,
+            },
+            // not in the recipe (its yaw command was always 0): a 90° turn in about 4 s
+            yaw_reference: JerkLimits {
+                k: 1.5,
+                k_v: 3.0,
+                speed: 0.6,
+                accel: 0.6,
+                jerk: 3.0,
+            },
+            translation: TranslationTuning {
+                pattern: PolePattern::TriangleLeft,
+                omega_xy: 0.814,
+                omega_z: 1.092,
+                observer_xy: SmdoParams {
+                    rho: 6.57,
+                    beta: 94.4,
+                    tau: 0.0085,
+                },
+                observer_z: SmdoParams {
+                    rho: 6.57,
+                    beta: 94.4,
+                    tau: 0.0085,
+                },
+                integral: IntegratorLimits {
+                    zone: 0.41,
+                    clamp: 0.33,
+                },
+                tilt_max: 24.5_f64.to_radians(),
+                up_min: 2.943, // 0.3 g
+                specific_thrust_max: 20.0,
+                thrust_floor: 0.981, // 0.1 g
+            },
+            attitude_reference: AttitudeReferenceTuning {
+                k_r: 7.12,
+                k_w: 13.7,
+                rate_max: 3.62,
+                accel_max: 8.48,
+                jerk_max: 354.0,
+                rate_feed_forward: true,
+            },
+            attitude: AttitudeTuning {
+                pattern: PolePattern::Butterworth3,
+                omega_tilt: 2.19,
+                omega_yaw: 2.14,
+                observer_tilt: SmdoParams {
+                    rho: 15.1,
+                    beta: 22.3,
+                    tau: 0.005,
+                },
+                observer_yaw: SmdoParams {
+                    rho: 10.0,
+                    beta: 40.0,
+                    tau: 0.010,
+                },
+                alpha_max: 170.0,
+                integral: IntegratorLimits {
+                    zone: 0.1,
+                    clamp: 0.02,
+                },
+            },
+            allocation: AllocationTuning {
+                speed_min: 150.0,
+                speed_max: 1350.0,
+            },
+            rotor: RotorTuning {
+                pattern: PolePattern::DoubleReal,
+                omega: 13.6,
+                observer: SmdoParams {
+                    rho: 1350.0,
+                    beta: 300.0,
+                    tau: 0.003,
+                },
+                integral_clamp: 0.5,
+                slew_priority: true,
+                learn_effectiveness: true,
+                effectiveness_time_constant: 0.1,
+                effectiveness_min: 0.2,
+                effectiveness_max: 1.2,
+                effectiveness_torque_min: 0.02,
+                effectiveness_speed_bound: true,
+            },
+            pid: PidTuning::px4_defaults(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_tuning_round_trips_through_json() {
+        let t = Tuning::default();
+        let s = serde_json::to_string(&t).unwrap();
+        let back: Tuning = serde_json::from_str(&s).unwrap();
+        assert_eq!(t, back);
+        // a partial file keeps the defaults for everything it does not name
+        let partial: Tuning =
+            serde_json::from_str(r#"{"allocation":{"speed_min":100.0,"speed_max":1300.0}}"#)
+                .unwrap();
+        assert_eq!(partial.allocation.speed_min, 100.0);
+        assert_eq!(partial.rotor, t.rotor);
+    }
+}
