@@ -31,6 +31,8 @@ struct Series<'a> {
     label: &'a str,
     points: Vec<(f64, f64)>,
     dashed: bool,
+    /// Palette index; a command drawn dashed shares the colour of what it commands.
+    color: Option<usize>,
 }
 
 /// A titled panel of time series sharing one y axis.
@@ -77,7 +79,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
         .draw()
         .map_err(|e| e.to_string())?;
     for (i, s) in panel.series.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
+        let color = PALETTE[s.color.unwrap_or(i) % PALETTE.len()];
         let style = ShapeStyle::from(&color).stroke_width(if s.dashed { 1 } else { 2 });
         let drawn = if s.dashed {
             chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style))
@@ -129,11 +131,14 @@ fn ts<'a>(rows: &[Row], label: &'a str, column: usize, scale: f64) -> Series<'a>
         label,
         points: rows.iter().map(|r| (r[0], scale * r[column])).collect(),
         dashed: false,
+        color: None,
     }
 }
 
-fn dashed(mut s: Series) -> Series {
+/// `s` drawn dashed in the colour of series `like`.
+fn dashed(mut s: Series, like: usize) -> Series {
     s.dashed = true;
+    s.color = Some(like);
     s
 }
 
@@ -168,9 +173,9 @@ pub fn vehicle_figures(dir: &Path, i: usize, name: &str, rows: &[Row]) -> Figure
                     ts(rows, "x", col("x"), 1.0),
                     ts(rows, "y", col("y"), 1.0),
                     ts(rows, "altitude", col("z"), -1.0),
-                    dashed(ts(rows, "x_c", col("x_c"), 1.0)),
-                    dashed(ts(rows, "y_c", col("y_c"), 1.0)),
-                    dashed(ts(rows, "altitude_c", col("z_c"), -1.0)),
+                    dashed(ts(rows, "x_c", col("x_c"), 1.0), 0),
+                    dashed(ts(rows, "y_c", col("y_c"), 1.0), 1),
+                    dashed(ts(rows, "altitude_c", col("z_c"), -1.0), 2),
                 ],
             },
             Panel {
@@ -184,6 +189,7 @@ pub fn vehicle_figures(dir: &Path, i: usize, name: &str, rows: &[Row]) -> Figure
                         label: l,
                         points: err(a),
                         dashed: false,
+                        color: None,
                     })
                     .collect(),
             },
@@ -288,6 +294,7 @@ pub fn formation_figures(
                 label: n,
                 points: rows.iter().map(|r| (r[a], sb * r[b])).collect(),
                 dashed: false,
+                color: None,
             })
             .collect()
     };
@@ -332,6 +339,7 @@ pub fn formation_figures(
                 })
                 .collect(),
             dashed: false,
+            color: None,
         })
         .collect();
     if let Some(rows) = logs.first() {
@@ -339,6 +347,7 @@ pub fn formation_figures(
             label: "nominal d",
             points: rows.iter().map(|r| (r[0], nominal)).collect(),
             dashed: true,
+            color: None,
         });
     }
     save(
@@ -372,11 +381,18 @@ fn formation_3d(stem: &Path, logs: &[Vec<Row>], names: &[String]) -> FigureResul
                 }
             }
         }
+        if !lo.iter().chain(&hi).all(|v| v.is_finite()) {
+            (lo, hi) = ([0.0; 3], [1.0; 3]);
+        }
+        // Keep the proportions honest: no axis spans less than 40 % of the longest one, so
+        // a 1 m sinusoid over 20 m of track does not look like a zigzag.
+        let longest = (0..3).map(|k| hi[k] - lo[k]).fold(1.0, f64::max);
         for k in 0..3 {
-            if !lo[k].is_finite() || hi[k] - lo[k] < 1e-6 {
-                lo[k] = if lo[k].is_finite() { lo[k] - 1.0 } else { 0.0 };
-                hi[k] = lo[k] + 2.0;
-            }
+            let (mid, half) = (
+                0.5 * (lo[k] + hi[k]),
+                0.5 * (hi[k] - lo[k]).max(0.4 * longest),
+            );
+            (lo[k], hi[k]) = (mid - half, mid + half);
         }
         let mut chart = ChartBuilder::on(&root)
             .caption(

@@ -2,10 +2,13 @@
 //! the figures of merit and draws the chapter's figures.
 
 pub mod builtin;
+pub mod commands;
 pub mod figures;
 pub mod log;
 pub mod metrics;
+pub mod run;
 pub mod scenario;
 
 pub use builtin::{BUILTIN, builtin};
+pub use run::{CpuClock, MemorySink, NoClock, RowSink, RunOptions, Summary, run};
 pub use scenario::{Commands, Scenario, ScenarioError};

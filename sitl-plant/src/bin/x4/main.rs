@@ -1,0 +1,80 @@
+//! `x4`: the X-4 formation simulator (headless, `x4 sim`) and, later, the SITL swarm.
+
+mod sim;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Command line of the `x4` binary.
+#[derive(Parser, Debug)]
+#[command(
+    name = "x4",
+    version,
+    about = "X-4 quadrotor formation: headless simulation and MAVLink SITL"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario headless, as fast as the CPU allows; write CSV logs, summary.json and figures.
+    Sim(sim::SimArgs),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sim(args) => sim::main(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("x4: {e:#}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// An error of a subcommand with the exit code it deserves (2 for bad input, as clap does).
+#[derive(Debug)]
+pub struct CliError {
+    error: anyhow::Error,
+    code: u8,
+}
+
+impl CliError {
+    /// Bad input from the user: exit code 2.
+    pub fn usage(error: impl Into<anyhow::Error>) -> Self {
+        CliError {
+            error: error.into(),
+            code: 2,
+        }
+    }
+
+    fn exit_code(&self) -> u8 {
+        self.code
+    }
+}
+
+impl<E: Into<anyhow::Error>> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError {
+            error: e.into(),
+            code: 1,
+        }
+    }
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:#}", self.error)
+    }
+}

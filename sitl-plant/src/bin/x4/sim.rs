@@ -1,0 +1,238 @@
+//! `x4 sim`: one scenario headless, as fast as the CPU allows.
+
+use crate::CliError;
+use anyhow::Context;
+use autopilot::control::ControllerKind;
+use indicatif::{ProgressBar, ProgressStyle};
+use sitl_plant::harness::figures::{formation_figures, vehicle_figures};
+use sitl_plant::harness::log::{CsvLog, Row};
+use sitl_plant::harness::metrics::neighbour_pairs;
+use sitl_plant::harness::{BUILTIN, CpuClock, RowSink, RunOptions, Scenario, builtin, run};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Arguments of `x4 sim`.
+#[derive(clap::Args, Debug)]
+pub struct SimArgs {
+    /// A built-in scenario name (see --list) or a scenario TOML file.
+    #[arg(default_value = "paper")]
+    scenario: String,
+    /// Number of vehicles (the `formation` scenario).
+    #[arg(long)]
+    vehicles: Option<usize>,
+    /// Flight controller of every vehicle.
+    #[arg(long, value_enum, default_value_t = Controller::Smdo)]
+    controller: Controller,
+    /// Output folder (default out/<scenario>-<controller>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Seed of turbulence and sensor noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Log every K-th step.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    log_every: u64,
+    /// Skip drawing figures.
+    #[arg(long)]
+    no_figures: bool,
+    /// List the built-in scenarios and exit.
+    #[arg(long)]
+    list: bool,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum Controller {
+    /// The chapter's sliding-mode controllers with disturbance observers.
+    Smdo,
+    /// The PX4-style cascaded PID baseline.
+    Pid,
+}
+
+impl From<Controller> for ControllerKind {
+    fn from(c: Controller) -> Self {
+        match c {
+            Controller::Smdo => ControllerKind::Smdo,
+            Controller::Pid => ControllerKind::Pid,
+        }
+    }
+}
+
+/// Thread CPU time, so `summary.json` reports the simulation's own cost.
+struct ThreadClock;
+
+impl CpuClock for ThreadClock {
+    fn now(&self) -> Duration {
+        cpu_time::ThreadTime::now().as_duration()
+    }
+}
+
+/// Writes CSV files, keeps a decimated copy for figures, and drives the progress bar.
+struct OutputSink {
+    csv: Vec<CsvLog>,
+    trace: Vec<Vec<Row>>,
+    trace_every: usize,
+    seen: Vec<usize>,
+    bar: Option<ProgressBar>,
+}
+
+impl RowSink for OutputSink {
+    fn row(&mut self, vehicle: usize, row: &Row) -> std::io::Result<()> {
+        self.csv[vehicle].write(row)?;
+        if self.seen[vehicle].is_multiple_of(self.trace_every) {
+            self.trace[vehicle].push(*row);
+        }
+        self.seen[vehicle] += 1;
+        Ok(())
+    }
+
+    fn progress(&mut self, done: u64, total: u64) {
+        if let Some(b) = &self.bar {
+            b.set_length(total);
+            b.set_position(done);
+        }
+    }
+}
+
+fn load(args: &SimArgs) -> Result<Scenario, CliError> {
+    if let Some(s) = builtin(&args.scenario, args.vehicles) {
+        return Ok(s);
+    }
+    let path = Path::new(&args.scenario);
+    if path.extension().is_some_and(|e| e == "toml") || path.exists() {
+        let mut s = Scenario::from_toml_file(path).map_err(CliError::usage)?;
+        if let Some(n) = args.vehicles {
+            s.vehicles = n;
+            s.validate(&args.scenario).map_err(CliError::usage)?;
+        }
+        return Ok(s);
+    }
+    let names: Vec<&str> = BUILTIN.iter().map(|b| b.0).collect();
+    Err(CliError::usage(anyhow::anyhow!(
+        "unknown scenario `{}`: not a built-in ({}) and not a file",
+        args.scenario,
+        names.join(", ")
+    )))
+}
+
+/// Runs `x4 sim`.
+pub fn main(args: SimArgs) -> Result<(), CliError> {
+    if args.list {
+        for (name, about) in BUILTIN {
+            println!("{name:<15} {about}");
+        }
+        return Ok(());
+    }
+    let wall = Instant::now();
+    let scenario = load(&args)?;
+    let controller: ControllerKind = args.controller.into();
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("out").join(format!(
+            "{}-{}",
+            scenario.name,
+            format!("{controller:?}").to_lowercase()
+        ))
+    });
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let n = scenario.vehicles;
+    let csv = (0..n)
+        .map(|i| {
+            let p = out.join(format!("vehicle-{i}.csv"));
+            CsvLog::create(&p).with_context(|| format!("creating {}", p.display()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let steps_logged = (scenario.duration / scenario.dt / args.log_every as f64) as usize + 1;
+    // Figures need about 1000 points per vehicle; large swarms keep fewer in memory.
+    let trace_every = (steps_logged / 1000).max(1) * (n / 100).max(1);
+    let bar = std::io::stderr().is_terminal().then(|| {
+        ProgressBar::new(0).with_style(
+            ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {percent:>3}% {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        )
+    });
+    if let Some(b) = &bar {
+        b.set_message(format!("{} ({n} vehicles)", scenario.name));
+    }
+    let mut sink = OutputSink {
+        csv,
+        trace: vec![Vec::new(); n],
+        trace_every,
+        seen: vec![0; n],
+        bar,
+    };
+    let opts = RunOptions {
+        controller,
+        seed: args.seed,
+        log_every: args.log_every as usize,
+    };
+    let mut summary = run(&scenario, &opts, &mut sink, &ThreadClock)?;
+    if let Some(b) = &sink.bar {
+        b.finish_and_clear();
+    }
+    for log in sink.csv.drain(..) {
+        log.finish().context("flushing the CSV logs")?;
+    }
+    if !args.no_figures {
+        let dir = out.join("figures");
+        std::fs::create_dir_all(&dir)?;
+        for (i, rows) in sink
+            .trace
+            .iter()
+            .enumerate()
+            .take(if n <= 10 { n } else { 0 })
+        {
+            let name = if i == 0 {
+                "leader".to_string()
+            } else {
+                format!("follower {i}")
+            };
+            vehicle_figures(&dir, i, &name, rows).map_err(|e| anyhow::anyhow!("figures: {e}"))?;
+        }
+        let spacing = summary
+            .separations
+            .first()
+            .map(|p| p.nominal)
+            .unwrap_or(0.0);
+        formation_figures(&dir, &sink.trace, &neighbour_pairs(n), spacing)
+            .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
+    }
+    summary.wall_time_s = wall.elapsed().as_secs_f64();
+    let json = serde_json::to_string_pretty(&summary)?;
+    std::fs::write(out.join("summary.json"), &json)?;
+    print_summary(&summary, &out);
+    Ok(())
+}
+
+fn print_summary(s: &sitl_plant::harness::Summary, out: &Path) {
+    println!(
+        "{} with {} — {} vehicles, {} s at dt {} s",
+        s.scenario, s.controller, s.vehicles, s.duration, s.dt
+    );
+    println!(
+        "position error over t ∈ [{}, {}] s:",
+        s.metric_window[0], s.metric_window[1]
+    );
+    for v in s.per_vehicle.iter().take(12) {
+        let tumble = v
+            .tumbled_at
+            .map(|t| format!("  TUMBLED at {t:.2} s"))
+            .unwrap_or_default();
+        println!(
+            "  vehicle {:>3}: RMS {:.4} m, max {:.4} m, torque at limit {:.2} s{}",
+            v.vehicle, v.position_error.rms, v.position_error.max, v.torque_saturation_time, tumble
+        );
+    }
+    for p in s.separations.iter().take(12) {
+        println!(
+            "  separation {}–{}: RMS error {:.4} m, max {:.4} m",
+            p.pair.0, p.pair.1, p.error.rms, p.error.max
+        );
+    }
+    println!(
+        "simulation CPU {:.3} s ({:.0} vehicle-s per CPU-s), wall {:.2} s; output in {}",
+        s.cpu_time_s,
+        s.vehicle_seconds_per_cpu_second,
+        s.wall_time_s,
+        out.display()
+    );
+}

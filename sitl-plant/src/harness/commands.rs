@@ -1,0 +1,124 @@
+//! Turns a scenario's command program into every vehicle's setpoint at each step.
+
+use super::scenario::{Commands, StepCommand};
+use autopilot::formation::{FormationPlan, LeaderPath, Quintic, Reference, VehicleFix};
+use nalgebra::Vector3;
+
+/// A vehicle's position command with its heading.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    /// Position, velocity and acceleration feed-forward, NED.
+    pub reference: Reference,
+    /// Heading, rad clockwise from north.
+    pub yaw: f64,
+}
+
+/// The command generator of a run.
+#[derive(Debug, Clone)]
+pub enum CommandSource {
+    /// A formation plan.
+    Formation(FormationPlan),
+    /// Take-off, then raw steps about the hover point.
+    Steps {
+        /// Where the vehicle starts, on the ground.
+        origin: Vector3<f64>,
+        /// Take-off altitude, m.
+        altitude: f64,
+        /// Quintic climb duration, s.
+        climb_time: f64,
+        /// The steps in time order.
+        steps: Vec<StepCommand>,
+    },
+}
+
+impl CommandSource {
+    /// The generator for a scenario's program and `n` vehicles; also returns where each
+    /// vehicle starts.
+    pub fn new(commands: &Commands, n: usize) -> (CommandSource, Vec<Vector3<f64>>) {
+        match commands {
+            Commands::Formation {
+                geometry,
+                path,
+                schedule,
+            } => {
+                let origin = match path {
+                    LeaderPath::Sinusoid(p) => Vector3::from(p.origin),
+                    LeaderPath::Hover { origin, .. } => Vector3::from(*origin),
+                };
+                let holds = FormationPlan::ground_starts(geometry, origin, n);
+                let plan = FormationPlan {
+                    geometry: *geometry,
+                    path: *path,
+                    schedule: *schedule,
+                    holds: holds.clone(),
+                };
+                (CommandSource::Formation(plan), holds)
+            }
+            Commands::Steps {
+                takeoff_altitude,
+                climb_time,
+                steps,
+            } => {
+                let origin = Vector3::zeros();
+                let src = CommandSource::Steps {
+                    origin,
+                    altitude: *takeoff_altitude,
+                    climb_time: *climb_time,
+                    steps: steps.clone(),
+                };
+                (src, vec![origin; n])
+            }
+        }
+    }
+
+    /// The nominal distance between neighbours, for separation metrics (formations only).
+    pub fn spacing(&self) -> Option<f64> {
+        match self {
+            CommandSource::Formation(plan) if plan.holds.len() > 1 => Some(plan.geometry.spacing),
+            _ => None,
+        }
+    }
+
+    /// Every vehicle's command at time `t` from the measured `fixes`.
+    pub fn commands(
+        &self,
+        t: f64,
+        fixes: &[VehicleFix],
+        scratch: &mut Vec<Reference>,
+        out: &mut Vec<Command>,
+    ) {
+        out.clear();
+        match self {
+            CommandSource::Formation(plan) => {
+                plan.commands(t, fixes, scratch);
+                out.extend(scratch.iter().map(|&reference| Command {
+                    reference,
+                    yaw: 0.0,
+                }));
+            }
+            CommandSource::Steps {
+                origin,
+                altitude,
+                climb_time,
+                steps,
+            } => {
+                let q = Quintic::at(t, *climb_time);
+                let mut c = Command {
+                    reference: Reference {
+                        position: origin + Vector3::new(0.0, 0.0, -altitude * q.value),
+                        velocity: Vector3::new(0.0, 0.0, -altitude * q.rate),
+                        acceleration: Vector3::new(0.0, 0.0, -altitude * q.accel),
+                    },
+                    yaw: 0.0,
+                };
+                if let Some(s) = steps.iter().rev().find(|s| t >= s.at) {
+                    c.reference = Reference::hold(
+                        origin + Vector3::new(0.0, 0.0, -altitude) + Vector3::from(s.offset),
+                    );
+                    c.yaw = s.yaw_deg.to_radians();
+                }
+                out.extend(std::iter::repeat_n(c, fixes.len()));
+            }
+        }
+    }
+}

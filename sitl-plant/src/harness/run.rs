@@ -1,0 +1,347 @@
+//! The lockstep loop: N autopilots against the plant, one step at a time, as fast as the
+//! CPU allows.
+//!
+//! Each step, in order: every vehicle's sensors are sampled; the command program (the
+//! formation's reference graph) turns the measured fixes into setpoints; every flight
+//! controller computes its motor torques; the row of the step is logged; the wind is
+//! sampled and the plant integrates one RK4 step. Nothing here reads a clock except the
+//! injected [`CpuClock`], which only measures, so the same scenario and seed give the same
+//! trajectory bit for bit.
+
+use super::commands::{Command, CommandSource};
+use super::log::{COLUMNS, Row, col};
+use super::metrics::{MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics};
+use super::scenario::{Scenario, SensorChoice, TurbulenceChoice};
+use crate::physics::{
+    FaultSchedule, PlantState, SensorModel, Sensors, SimVehicle, Turbulence, TurbulenceIntensity,
+    WindCoupling, WindField,
+};
+use autopilot::control::{
+    AirframeModel, ControllerDiagnostics, ControllerKind, FlightController, Setpoint, Tuning,
+};
+use autopilot::formation::{Reference, VehicleFix};
+use autopilot::hal::{SensorFrame, TimeUs};
+use nalgebra::Vector3;
+use serde::Serialize;
+use std::time::Duration;
+
+/// Measures the CPU time the loop spends, so output writing can be told apart from
+/// simulation. Injected so the loop itself stays free of clocks.
+pub trait CpuClock {
+    /// CPU time used so far by the calling thread.
+    fn now(&self) -> Duration;
+}
+
+/// A clock that never moves: for tests and callers that do not time.
+pub struct NoClock;
+
+impl CpuClock for NoClock {
+    fn now(&self) -> Duration {
+        Duration::ZERO
+    }
+}
+
+/// Where the loop puts each logged row; writing may fail (a full disk), which ends the run.
+pub trait RowSink {
+    /// Takes vehicle `vehicle`'s row of this step.
+    fn row(&mut self, vehicle: usize, row: &Row) -> std::io::Result<()>;
+
+    /// Told every 100 steps how far the run is (`done` of `total` steps), e.g. for a
+    /// progress bar.
+    fn progress(&mut self, _done: u64, _total: u64) {}
+}
+
+/// Keeps rows in memory, every `every`-th step, for figures and tests.
+pub struct MemorySink {
+    /// Rows per vehicle.
+    pub rows: Vec<Vec<Row>>,
+}
+
+impl RowSink for MemorySink {
+    fn row(&mut self, vehicle: usize, row: &Row) -> std::io::Result<()> {
+        if self.rows.len() <= vehicle {
+            self.rows.resize_with(vehicle + 1, Vec::new);
+        }
+        self.rows[vehicle].push(*row);
+        Ok(())
+    }
+}
+
+/// How to run a scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct RunOptions {
+    /// Which flight controller every vehicle flies.
+    pub controller: ControllerKind,
+    /// Seed of every random stream (turbulence, sensor noise).
+    pub seed: u64,
+    /// Log every `log_every`-th step (1 logs all).
+    pub log_every: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            controller: ControllerKind::Smdo,
+            seed: 0,
+            log_every: 1,
+        }
+    }
+}
+
+/// The figures of merit and timing of a run (written as `summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller flown.
+    pub controller: String,
+    /// Seed.
+    pub seed: u64,
+    /// Step, s.
+    pub dt: f64,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Number of vehicles.
+    pub vehicles: usize,
+    /// Metric window, s.
+    pub metric_window: [f64; 2],
+    /// Per-vehicle figures.
+    pub per_vehicle: Vec<VehicleMetrics>,
+    /// Separation errors of neighbour pairs.
+    pub separations: Vec<PairMetrics>,
+    /// Vehicles that crashed on the ground, with time (s), speed (m/s) and tilt (deg).
+    pub crashes: Vec<(usize, f64, f64, f64)>,
+    /// CPU time of the simulation itself (physics, control, formation), without output, s.
+    pub cpu_time_s: f64,
+    /// CPU time spent handing rows to the output, s.
+    pub output_cpu_time_s: f64,
+    /// Simulated vehicle-seconds per CPU-second of simulation.
+    pub vehicle_seconds_per_cpu_second: f64,
+    /// Wall-clock time of the whole command, s (filled in by the caller).
+    pub wall_time_s: f64,
+}
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scenario does not validate.
+    #[error(transparent)]
+    Scenario(#[from] super::scenario::ScenarioError),
+    /// Writing a row failed.
+    #[error("writing the log: {0}")]
+    Output(#[from] std::io::Error),
+}
+
+struct Agent {
+    body: SimVehicle,
+    sensors: Sensors,
+    wind: WindField,
+    controller: FlightController,
+    frame: SensorFrame,
+}
+
+/// Runs `scenario` to its end, handing rows to `sink`, and returns the summary.
+pub fn run(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    sink: &mut dyn RowSink,
+    clock: &dyn CpuClock,
+) -> Result<Summary, RunError> {
+    scenario.validate("scenario")?;
+    let n = scenario.vehicles;
+    let dt = scenario.dt;
+    let dt_us = TimeUs::from_secs_f64(dt);
+    let steps = (scenario.duration / dt).round() as u64;
+    let coupling: WindCoupling = scenario.wind.coupling.into();
+    let (source, starts) = CommandSource::new(&scenario.commands, n);
+    let model = AirframeModel::x4();
+    let tuning = Tuning::default();
+    let sensor_model = match scenario.sensors {
+        SensorChoice::Ideal => SensorModel::ideal(),
+        SensorChoice::Typical => SensorModel::typical(),
+    };
+    let mut agents: Vec<Agent> = starts
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let mut body =
+                SimVehicle::new(scenario.vehicle, p, scenario.vehicle.hover_rotor_speed());
+            body.set_faults(FaultSchedule::new(
+                scenario
+                    .faults
+                    .iter()
+                    .filter(|f| f.vehicle == i)
+                    .map(|f| f.fault())
+                    .collect(),
+            ));
+            let mut sensors = Sensors::new(sensor_model, opts.seed, i);
+            let frame = sensors.sample(TimeUs::ZERO, &body);
+            let mut wind = WindField::steady(nalgebra::Vector3::from(scenario.wind.steady));
+            wind.gusts = scenario.wind.gusts.iter().map(|g| g.pulse()).collect();
+            if let Some(level) = scenario.wind.turbulence {
+                wind.turbulence = Some(Turbulence::new(
+                    intensity(level),
+                    opts.seed,
+                    i,
+                    body.state().altitude(),
+                ));
+            }
+            let controller = FlightController::new(opts.controller, &model, &tuning, dt);
+            Agent {
+                body,
+                sensors,
+                wind,
+                controller,
+                frame,
+            }
+        })
+        .collect();
+    let faults: Vec<(usize, f64)> = scenario
+        .faults
+        .iter()
+        .map(|f| (f.vehicle, f.start))
+        .collect();
+    let window = (
+        scenario.metric_window[0],
+        scenario.metric_window[1].min(scenario.duration),
+    );
+    let mut metrics = MetricsRecorder::new(n, window, dt, source.spacing(), &faults);
+    let (mut fixes, mut scratch, mut cmds) = (
+        Vec::with_capacity(n),
+        Vec::<Reference>::with_capacity(n),
+        Vec::<Command>::with_capacity(n),
+    );
+    let mut samples = Vec::with_capacity(n);
+    let mut row: Row = [0.0; COLUMNS.len()];
+    let every = opts.log_every.max(1) as u64;
+    let (start, mut output) = (clock.now(), Duration::ZERO);
+    for k in 0..=steps {
+        let time = TimeUs(k * dt_us.0);
+        let t = time.as_secs_f64();
+        fixes.clear();
+        for a in agents.iter_mut() {
+            a.frame = a.sensors.sample(time, &a.body);
+            fixes.push(VehicleFix {
+                position: a.frame.position,
+                velocity: a.frame.velocity,
+            });
+        }
+        source.commands(t, &fixes, &mut scratch, &mut cmds);
+        samples.clear();
+        let log_now = k.is_multiple_of(every);
+        for (i, (a, c)) in agents.iter_mut().zip(&cmds).enumerate() {
+            let setpoint = Setpoint {
+                position: c.reference.position,
+                velocity: c.reference.velocity,
+                acceleration: c.reference.acceleration,
+                yaw: c.yaw,
+            };
+            let motor = a.controller.update(&a.frame, &setpoint);
+            let state = *a.body.state();
+            let grounded = a.body.on_ground();
+            let wind = a.wind.step(time, dt, &state);
+            a.body.step(&motor, wind, coupling, time, dt);
+            let applied = a.body.applied_torque();
+            let p = a.body.params();
+            samples.push(MetricSample {
+                position: state.position,
+                command: c.reference.position,
+                tilt: state.tilt(),
+                torque_at_limit: applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
+                    tc >= p.torque_max - 1e-12 || tc <= p.torque_min + 1e-12 || ta.is_nan()
+                }),
+            });
+            if log_now {
+                fill_row(
+                    &mut row,
+                    &StepView {
+                        t,
+                        state: &state,
+                        applied,
+                        setpoint: &setpoint,
+                        wind,
+                        grounded,
+                    },
+                    a.controller.diagnostics(),
+                );
+                let before = clock.now();
+                sink.row(i, &row)?;
+                output += clock.now() - before;
+            }
+        }
+        metrics.observe(t, &samples);
+        if k.is_multiple_of(100) {
+            sink.progress(k, steps);
+        }
+    }
+    let total = clock.now() - start;
+    let cpu = total.saturating_sub(output).as_secs_f64();
+    Ok(Summary {
+        scenario: scenario.name.clone(),
+        controller: format!("{:?}", opts.controller).to_lowercase(),
+        seed: opts.seed,
+        dt,
+        duration: scenario.duration,
+        vehicles: n,
+        metric_window: [window.0, window.1],
+        per_vehicle: metrics.vehicles,
+        separations: metrics.pairs,
+        crashes: agents
+            .iter()
+            .enumerate()
+            .filter_map(|(i, a)| {
+                a.body
+                    .crash()
+                    .map(|c| (i, c.time.as_secs_f64(), c.speed, c.tilt.to_degrees()))
+            })
+            .collect(),
+        cpu_time_s: cpu,
+        output_cpu_time_s: output.as_secs_f64(),
+        vehicle_seconds_per_cpu_second: if cpu > 0.0 {
+            n as f64 * scenario.duration / cpu
+        } else {
+            0.0
+        },
+        wall_time_s: 0.0,
+    })
+}
+
+fn intensity(level: TurbulenceChoice) -> TurbulenceIntensity {
+    match level {
+        TurbulenceChoice::Light => TurbulenceIntensity::Light,
+        TurbulenceChoice::Moderate => TurbulenceIntensity::Moderate,
+        TurbulenceChoice::Severe => TurbulenceIntensity::Severe,
+    }
+}
+
+/// What one vehicle's log row shows of a step: the state at the step's start and what was
+/// applied during it.
+struct StepView<'a> {
+    t: f64,
+    state: &'a PlantState,
+    applied: [f64; 4],
+    setpoint: &'a Setpoint,
+    wind: Vector3<f64>,
+    grounded: bool,
+}
+
+fn fill_row(row: &mut Row, v: &StepView, d: &ControllerDiagnostics) {
+    let s = v.state;
+    let q = s.attitude.quaternion();
+    row[0] = v.t;
+    row[1..4].copy_from_slice(s.position.as_slice());
+    row[4..7].copy_from_slice(s.ground_velocity().as_slice());
+    row[7..11].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+    row[11..14].copy_from_slice(s.body_rate.as_slice());
+    row[14..18].copy_from_slice(&s.rotor_speed);
+    row[18..22].copy_from_slice(&v.applied);
+    row[22..25].copy_from_slice(v.setpoint.position.as_slice());
+    row[col("tau_c1")..col("tau_c1") + 4].copy_from_slice(&d.torque_command);
+    row[col("x_r")..col("x_r") + 3].copy_from_slice(d.reference.position.as_slice());
+    row[col("s_x")..col("s_x") + 3].copy_from_slice(d.translation.s.as_slice());
+    row[col("vhat_x")..col("vhat_x") + 3].copy_from_slice(d.translation.v_hat.as_slice());
+    row[col("eta1")..col("eta1") + 4].copy_from_slice(&d.rotor_effectiveness);
+    row[col("wind_n")..col("wind_n") + 3].copy_from_slice(v.wind.as_slice());
+    row[col("tilt_deg")] = s.tilt().to_degrees();
+    row[col("on_ground")] = if v.grounded { 1.0 } else { 0.0 };
+}
