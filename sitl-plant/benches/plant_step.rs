@@ -40,7 +40,7 @@ fn sim_vehicle_step(bencher: Bencher) {
     let wind = Vector3::new(-1.0, 0.5, 0.0);
     let mut k = 0u64;
     bencher.bench_local(move || {
-        if k % 1000 == 0 {
+        if k.is_multiple_of(1000) {
             v.set_state(start(&p));
         }
         v.step(
