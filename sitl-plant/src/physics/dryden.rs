@@ -73,34 +73,29 @@ impl DrydenScales {
     }
 }
 
-/// e^{−x} Σ_{n>k} xⁿ/n! = 1 − e^{−x} Σ_{n≤k} xⁿ/n!, without cancellation for small x.
-fn exp_tail(x: f64, k: u32) -> f64 {
+/// The tails e^{−x} Σ_{n>k} xⁿ/n! = 1 − e^{−x} Σ_{n≤k} xⁿ/n! for k = 0, 1, 2, with one
+/// exponential and without the cancellation the direct form suffers for small x.
+fn exp_tails(x: f64) -> [f64; 3] {
+    let e = (-x).exp();
     if x > 1.0 {
-        let mut partial = 0.0;
-        let mut term = 1.0;
-        for n in 0..=k {
-            if n > 0 {
-                term *= x / f64::from(n);
-            }
-            partial += term;
-        }
-        return 1.0 - (-x).exp() * partial;
+        let t0 = 1.0 - e;
+        let t1 = t0 - e * x;
+        return [t0, t1, t1 - e * x * x / 2.0];
     }
-    let mut term = 1.0;
-    for n in 1..=k {
-        term *= x / f64::from(n);
-    }
+    let mut term = x * x / 2.0;
     let mut sum = 0.0;
-    let mut n = k + 1;
+    let mut n = 3.0;
     loop {
-        term *= x / f64::from(n);
+        term *= x / n;
         sum += term;
-        if term < 1e-17 * sum {
+        if term < 1e-17 * sum || term == 0.0 {
             break;
         }
-        n += 1;
+        n += 1.0;
     }
-    (-x).exp() * sum
+    let t2 = e * sum;
+    let t1 = t2 + e * x * x / 2.0;
+    [t1 + e * x, t1, t2]
 }
 
 /// The Dryden v/w shaping filter (1 + √3 Ts)/(1 + Ts)² in dimensionless time s = t/T,
@@ -132,10 +127,10 @@ impl SecondOrder {
         let e = (-delta).exp();
         let x1 = e * (self.x1 + delta * self.x2);
         let x2 = e * self.x2;
-        let x = 2.0 * delta;
-        let q11 = exp_tail(x, 2) / 4.0;
-        let q12 = exp_tail(x, 1) / 4.0;
-        let q22 = exp_tail(x, 0) / 2.0;
+        let [t0, t1, t2] = exp_tails(2.0 * delta);
+        let q11 = t2 / 4.0;
+        let q12 = t1 / 4.0;
+        let q22 = t0 / 2.0;
         let l11 = q11.sqrt();
         let l21 = q12 / l11;
         let l22 = (q22 - l21 * l21).max(0.0).sqrt();
@@ -153,9 +148,9 @@ struct LowPass {
 }
 
 impl LowPass {
-    fn advance(&mut self, input: f64, omega: f64, dt: f64) {
+    /// One step of `dt` towards `input` at corner `omega`; `e` = e^{−ω·dt}, shared by the axes.
+    fn advance(&mut self, input: f64, omega: f64, dt: f64, e: f64) {
         let wt = omega * dt;
-        let e = (-wt).exp();
         let err = self.y - input;
         let y = e * ((1.0 + wt) * err + dt * self.rate);
         let rate = e * (-omega * wt * err + (1.0 - wt) * self.rate);
@@ -246,14 +241,15 @@ impl Turbulence {
         let speed = ground_speed.max(MIN_SPEED);
         let raw = self.raw();
         let omega = speed / AVERAGING_LENGTH;
+        let e = (-omega * dt).exp();
         for (lp, r) in self.lowpass.iter_mut().zip(raw.iter()) {
-            lp.advance(*r, omega, dt);
+            lp.advance(*r, omega, dt, e);
         }
         self.scales = DrydenScales::low_altitude(altitude, self.intensity);
         let du = dt * speed / self.scales.length_horizontal;
         let a = (-du).exp();
         let n: f64 = StandardNormal.sample(&mut self.rng);
-        self.u = a * self.u + exp_tail(2.0 * du, 0).sqrt() * n;
+        self.u = a * self.u + (-(-2.0 * du).exp_m1()).sqrt() * n;
         self.v
             .advance(dt * speed / self.scales.length_horizontal, &mut self.rng);
         self.w
@@ -280,18 +276,23 @@ mod tests {
     }
 
     #[test]
-    fn exp_tail_agrees_with_the_direct_formula_and_its_series() {
-        for x in [0.3_f64, 0.99, 1.5, 7.0] {
-            let direct1 = 1.0 - (-x).exp() * (1.0 + x);
-            let direct2 = 1.0 - (-x).exp() * (1.0 + x + x * x / 2.0);
-            assert!((exp_tail(x, 1) / direct1 - 1.0).abs() < 1e-12);
-            assert!((exp_tail(x, 2) / direct2 - 1.0).abs() < 1e-12);
+    fn exp_tails_agree_with_the_direct_formula_and_the_series() {
+        for x in [0.3_f64, 0.99, 1.0, 1.5, 7.0] {
+            let e = (-x).exp();
+            let direct = [
+                1.0 - e,
+                1.0 - e * (1.0 + x),
+                1.0 - e * (1.0 + x + x * x / 2.0),
+            ];
+            for (t, d) in exp_tails(x).iter().zip(direct) {
+                assert!((t / d - 1.0).abs() < 1e-12, "x = {x}: {t} vs {d}");
+            }
         }
         // where the direct formula cancels, the leading terms of the series
         let x = 1e-4_f64;
-        let series1 = x * x / 2.0 - x.powi(3) / 3.0 + x.powi(4) / 8.0;
-        let series2 = x.powi(3) / 6.0 - x.powi(4) / 8.0;
-        assert!((exp_tail(x, 1) / series1 - 1.0).abs() < 1e-11);
-        assert!((exp_tail(x, 2) / series2 - 1.0).abs() < 1e-7);
+        let [t0, t1, t2] = exp_tails(x);
+        assert!((t0 / -(-x).exp_m1() - 1.0).abs() < 1e-14);
+        assert!((t1 / (x * x / 2.0 - x.powi(3) / 3.0 + x.powi(4) / 8.0) - 1.0).abs() < 1e-11);
+        assert!((t2 / (x.powi(3) / 6.0 - x.powi(4) / 8.0) - 1.0).abs() < 1e-7);
     }
 }

@@ -28,7 +28,7 @@ pub struct Inertia {
 }
 
 impl Default for Inertia {
-    /// [Pounds10] as quoted in notes §1.2: diag(0.0820, 0.0845, 0.1377).
+    /// Pounds et al. 2010 as quoted in notes §1.2: diag(0.0820, 0.0845, 0.1377).
     fn default() -> Self {
         Inertia {
             ixx: 0.0820,
@@ -54,8 +54,8 @@ impl Inertia {
 
 /// Everything physical about one X-4: mass, inertia, rotors, motors, drag, environment.
 ///
-/// The defaults are the parameter set of notes §1.2 (mass and inertia from [Pounds10], rotor
-/// aerodynamics from [RTB], the motor and drag values sized there from first principles),
+/// The defaults are the parameter set of notes §1.2 (mass and inertia from Pounds et al. 2010, rotor
+/// aerodynamics from the Robotics Toolbox X-4 model, the motor and drag values sized there from first principles),
 /// so a vehicle file need only name what it changes. Field names are the TOML keys; unknown
 /// keys are rejected so a misspelt override cannot be silently ignored.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

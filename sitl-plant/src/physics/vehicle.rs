@@ -168,7 +168,9 @@ impl SimVehicle {
 
     /// What an ideal accelerometer reads now: specific force in body FRD, m/s². On the
     /// ground the ground reaction balances the rest, so it reads −g along world z
-    /// ((0, 0, −g) when level); in the air, thrust plus drag over mass.
+    /// ((0, 0, −g) when level); in the air, thrust plus drag over mass. A velocity-offset
+    /// wind drifts the vehicle kinematically and exerts no force, so its own rate of change
+    /// is not felt here (as in the chapter's model, where it is an offset on ṗ).
     pub fn specific_force(&self) -> Vector3<f64> {
         if self.on_ground {
             let g = Vector3::new(0.0, 0.0, -self.model.params().gravity);
