@@ -8,6 +8,7 @@ pub mod log;
 pub mod metrics;
 pub mod run;
 pub mod scenario;
+pub mod world;
 
 pub use builtin::{BUILTIN, builtin};
 pub use run::{CpuClock, MemorySink, NoClock, RowSink, RunOptions, Summary, run};

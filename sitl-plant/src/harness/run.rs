@@ -11,17 +11,13 @@
 use super::commands::{Command, CommandSource};
 use super::log::{COLUMNS, Row, col};
 use super::metrics::{MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics};
-use super::scenario::{Scenario, SensorChoice, TurbulenceChoice};
-use crate::physics::{
-    FaultSchedule, PlantState, SensorModel, Sensors, SimVehicle, Turbulence, TurbulenceIntensity,
-    WindCoupling, WindField,
-};
+use super::scenario::Scenario;
+use super::world::{SimAgent, StepOutcome};
 use autopilot::control::{
     AirframeModel, ControllerDiagnostics, ControllerKind, FlightController, Setpoint, Tuning,
 };
 use autopilot::formation::{Reference, VehicleFix};
-use autopilot::hal::{SensorFrame, TimeUs};
-use nalgebra::Vector3;
+use autopilot::hal::TimeUs;
 use serde::Serialize;
 use std::time::Duration;
 
@@ -133,11 +129,8 @@ pub enum RunError {
 }
 
 struct Agent {
-    body: SimVehicle,
-    sensors: Sensors,
-    wind: WindField,
+    world: SimAgent,
     controller: FlightController,
-    frame: SensorFrame,
 }
 
 /// Runs `scenario` to its end, handing rows to `sink`, and returns the summary.
@@ -152,48 +145,15 @@ pub fn run(
     let dt = scenario.dt;
     let dt_us = TimeUs::from_secs_f64(dt);
     let steps = (scenario.duration / dt).round() as u64;
-    let coupling: WindCoupling = scenario.wind.coupling.into();
     let (source, starts) = CommandSource::new(&scenario.commands, n);
     let model = AirframeModel::x4();
     let tuning = Tuning::default();
-    let sensor_model = match scenario.sensors {
-        SensorChoice::Ideal => SensorModel::ideal(),
-        SensorChoice::Typical => SensorModel::typical(),
-    };
     let mut agents: Vec<Agent> = starts
         .iter()
         .enumerate()
-        .map(|(i, &p)| {
-            let mut body =
-                SimVehicle::new(scenario.vehicle, p, scenario.vehicle.hover_rotor_speed());
-            body.set_faults(FaultSchedule::new(
-                scenario
-                    .faults
-                    .iter()
-                    .filter(|f| f.vehicle == i)
-                    .map(|f| f.fault())
-                    .collect(),
-            ));
-            let mut sensors = Sensors::new(sensor_model, opts.seed, i);
-            let frame = sensors.sample(TimeUs::ZERO, &body);
-            let mut wind = WindField::steady(nalgebra::Vector3::from(scenario.wind.steady));
-            wind.gusts = scenario.wind.gusts.iter().map(|g| g.pulse()).collect();
-            if let Some(level) = scenario.wind.turbulence {
-                wind.turbulence = Some(Turbulence::new(
-                    intensity(level),
-                    opts.seed,
-                    i,
-                    body.state().altitude(),
-                ));
-            }
-            let controller = FlightController::new(opts.controller, &model, &tuning, dt);
-            Agent {
-                body,
-                sensors,
-                wind,
-                controller,
-                frame,
-            }
+        .map(|(i, &p)| Agent {
+            world: SimAgent::new(scenario, i, p, opts.seed),
+            controller: FlightController::new(opts.controller, &model, &tuning, dt),
         })
         .collect();
     let faults: Vec<(usize, f64)> = scenario
@@ -212,6 +172,7 @@ pub fn run(
         Vec::<Command>::with_capacity(n),
     );
     let mut samples = Vec::with_capacity(n);
+    let mut frames = Vec::with_capacity(n);
     let mut row: Row = [0.0; COLUMNS.len()];
     let every = opts.log_every.max(1) as u64;
     let (start, mut output) = (clock.now(), Duration::ZERO);
@@ -219,35 +180,33 @@ pub fn run(
         let time = TimeUs(k * dt_us.0);
         let t = time.as_secs_f64();
         fixes.clear();
+        frames.clear();
         for a in agents.iter_mut() {
-            a.frame = a.sensors.sample(time, &a.body);
+            let frame = a.world.sense(time);
             fixes.push(VehicleFix {
-                position: a.frame.position,
-                velocity: a.frame.velocity,
+                position: frame.position,
+                velocity: frame.velocity,
             });
+            frames.push(frame);
         }
         source.commands(t, &fixes, &mut scratch, &mut cmds);
         samples.clear();
         let log_now = k.is_multiple_of(every);
-        for (i, (a, c)) in agents.iter_mut().zip(&cmds).enumerate() {
+        for (i, ((a, c), frame)) in agents.iter_mut().zip(&cmds).zip(&frames).enumerate() {
             let setpoint = Setpoint {
                 position: c.reference.position,
                 velocity: c.reference.velocity,
                 acceleration: c.reference.acceleration,
                 yaw: c.yaw,
             };
-            let motor = a.controller.update(&a.frame, &setpoint);
-            let state = *a.body.state();
-            let grounded = a.body.on_ground();
-            let wind = a.wind.step(time, dt, &state);
-            a.body.step(&motor, wind, coupling, time, dt);
-            let applied = a.body.applied_torque();
-            let p = a.body.params();
+            let motor = a.controller.update(frame, &setpoint);
+            let step = a.world.step(&motor, time, dt);
+            let p = a.world.body.params();
             samples.push(MetricSample {
-                position: state.position,
+                position: step.state.position,
                 command: c.reference.position,
-                tilt: state.tilt(),
-                torque_at_limit: applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
+                tilt: step.state.tilt(),
+                torque_at_limit: step.applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
                     tc >= p.torque_max - 1e-12 || tc <= p.torque_min + 1e-12 || ta.is_nan()
                 }),
             });
@@ -256,11 +215,8 @@ pub fn run(
                     &mut row,
                     &StepView {
                         t,
-                        state: &state,
-                        applied,
+                        step: &step,
                         setpoint: &setpoint,
-                        wind,
-                        grounded,
                     },
                     a.controller.diagnostics(),
                 );
@@ -290,7 +246,8 @@ pub fn run(
             .iter()
             .enumerate()
             .filter_map(|(i, a)| {
-                a.body
+                a.world
+                    .body
                     .crash()
                     .map(|c| (i, c.time.as_secs_f64(), c.speed, c.tilt.to_degrees()))
             })
@@ -306,27 +263,16 @@ pub fn run(
     })
 }
 
-fn intensity(level: TurbulenceChoice) -> TurbulenceIntensity {
-    match level {
-        TurbulenceChoice::Light => TurbulenceIntensity::Light,
-        TurbulenceChoice::Moderate => TurbulenceIntensity::Moderate,
-        TurbulenceChoice::Severe => TurbulenceIntensity::Severe,
-    }
-}
-
 /// What one vehicle's log row shows of a step: the state at the step's start and what was
 /// applied during it.
 struct StepView<'a> {
     t: f64,
-    state: &'a PlantState,
-    applied: [f64; 4],
+    step: &'a StepOutcome,
     setpoint: &'a Setpoint,
-    wind: Vector3<f64>,
-    grounded: bool,
 }
 
 fn fill_row(row: &mut Row, v: &StepView, d: &ControllerDiagnostics) {
-    let s = v.state;
+    let s = &v.step.state;
     let q = s.attitude.quaternion();
     row[0] = v.t;
     row[1..4].copy_from_slice(s.position.as_slice());
@@ -334,14 +280,14 @@ fn fill_row(row: &mut Row, v: &StepView, d: &ControllerDiagnostics) {
     row[7..11].copy_from_slice(&[q.w, q.i, q.j, q.k]);
     row[11..14].copy_from_slice(s.body_rate.as_slice());
     row[14..18].copy_from_slice(&s.rotor_speed);
-    row[18..22].copy_from_slice(&v.applied);
+    row[18..22].copy_from_slice(&v.step.applied);
     row[22..25].copy_from_slice(v.setpoint.position.as_slice());
     row[col("tau_c1")..col("tau_c1") + 4].copy_from_slice(&d.torque_command);
     row[col("x_r")..col("x_r") + 3].copy_from_slice(d.reference.position.as_slice());
     row[col("s_x")..col("s_x") + 3].copy_from_slice(d.translation.s.as_slice());
     row[col("vhat_x")..col("vhat_x") + 3].copy_from_slice(d.translation.v_hat.as_slice());
     row[col("eta1")..col("eta1") + 4].copy_from_slice(&d.rotor_effectiveness);
-    row[col("wind_n")..col("wind_n") + 3].copy_from_slice(v.wind.as_slice());
+    row[col("wind_n")..col("wind_n") + 3].copy_from_slice(v.step.wind.as_slice());
     row[col("tilt_deg")] = s.tilt().to_degrees();
-    row[col("on_ground")] = if v.grounded { 1.0 } else { 0.0 };
+    row[col("on_ground")] = if v.step.grounded { 1.0 } else { 0.0 };
 }
