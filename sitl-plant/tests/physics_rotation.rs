@@ -96,3 +96,47 @@ fn rotor_spins_up_to_the_analytic_steady_speed_of_eq_4() {
     // 0.15 N·m holds 1170.2 rad/s
     assert!((w1 - 1170.2).abs() < 0.05, "{w1}");
 }
+
+/// Motor torque and axle friction act between airframe and rotor, so they must leave the
+/// total angular momentum R(Iω + Σ j_z s_i Ω_i ẑ) unchanged: this ties the signs of the motor
+/// reaction, the rotor dynamics and the gyroscopic term together. External torques are
+/// switched off (no thrust, no rotor or airframe aerodynamic drag torque); the motors run
+/// four different torques so the rotors spin up unevenly and the airframe yaws and wobbles.
+#[test]
+fn internal_motor_torques_conserve_total_angular_momentum() {
+    let p = VehicleParams {
+        inertia: Inertia {
+            ixz: 0.002,
+            ..Inertia::default()
+        },
+        thrust_coefficient: 0.0,
+        rotor_drag_coefficient: 0.0,
+        drag_torque_coefficient: [0.0; 3],
+        ..VehicleParams::default()
+    };
+    let m = PlantModel::new(p);
+    let rotors = p.rotors();
+    let total = |s: &PlantState| {
+        let mut h = p.inertia.matrix() * s.body_rate;
+        for (g, w) in rotors.iter().zip(s.rotor_speed) {
+            h.z += p.rotor_inertia * g.spin * w;
+        }
+        s.attitude * h
+    };
+    let mut s = PlantState::at_rest(Vector3::new(0.0, 0.0, -1000.0), 500.0);
+    s.body_rate = Vector3::new(0.5, -0.3, 0.2);
+    let u = Inputs::calm([0.1, 0.05, 0.02, 0.08]);
+    let h0 = total(&s);
+    let mut worst: f64 = 0.0;
+    for _ in 0..5000 {
+        s = m.rk4_step(&s, &u, 1e-3);
+        worst = worst.max((total(&s) - h0).norm() / h0.norm());
+    }
+    println!(
+        "5 s of uneven motor torques: |ΔH|/|H| ≤ {worst:.2e}, yaw rate now {:.3}",
+        s.body_rate.z
+    );
+    assert!(worst < 1e-10, "total angular momentum drift {worst:e}");
+    // the reaction really acted: the airframe yaw rate changed by a lot
+    assert!((s.body_rate.z - 0.2).abs() > 0.5);
+}
