@@ -5,6 +5,7 @@ use super::scenario::{
     Commands, FaultChoice, FaultConfig, GustConfig, Scenario, SensorChoice, StepCommand, WindConfig,
 };
 use crate::physics::VehicleParams;
+use autopilot::control::Tuning;
 use autopilot::formation::{FormationGeometry, LeaderPath, SinusoidPath, StartSchedule};
 
 /// Names accepted by `x4 sim`, with a line about each.
@@ -75,6 +76,7 @@ fn hover() -> Scenario {
         dt: 0.001,
         vehicles: 1,
         vehicle: VehicleParams::default(),
+        controller: Tuning::default(),
         commands: Commands::Formation {
             geometry: FormationGeometry::default(),
             path: LeaderPath::Hover {

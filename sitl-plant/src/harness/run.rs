@@ -14,7 +14,7 @@ use super::metrics::{MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics}
 use super::scenario::Scenario;
 use super::world::{SimAgent, StepOutcome};
 use autopilot::control::{
-    AirframeModel, ControllerDiagnostics, ControllerKind, FlightController, Setpoint, Tuning,
+    AirframeModel, ControllerDiagnostics, ControllerKind, FlightController, Setpoint,
 };
 use autopilot::formation::{Reference, VehicleFix};
 use autopilot::hal::TimeUs;
@@ -147,7 +147,7 @@ pub fn run(
     let steps = (scenario.duration / dt).round() as u64;
     let (source, starts) = CommandSource::new(&scenario.commands, n);
     let model = AirframeModel::x4();
-    let tuning = Tuning::default();
+    let tuning = scenario.controller;
     let mut agents: Vec<Agent> = starts
         .iter()
         .enumerate()

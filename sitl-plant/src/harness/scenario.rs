@@ -5,6 +5,7 @@
 //! (every table and field is documented here) and is checked with unknown fields denied.
 
 use crate::physics::{Fault, FaultKind, GustPulse, VehicleParams, WindCoupling};
+use autopilot::control::Tuning;
 use autopilot::formation::{FormationGeometry, LeaderPath, StartSchedule};
 use autopilot::hal::TimeUs;
 use nalgebra::Vector3;
@@ -30,6 +31,10 @@ pub struct Scenario {
     /// The plant's airframe (the truth); the autopilot keeps its nominal X-4 model.
     #[serde(default)]
     pub vehicle: VehicleParams,
+    /// The autopilot's tuning (the built-in default unless the file overrides values):
+    /// tuning studies put gains here, built-in scenarios never do.
+    #[serde(default)]
+    pub controller: Tuning,
     /// What the vehicles are told to fly.
     pub commands: Commands,
     /// Wind acting on every vehicle.
