@@ -8,3 +8,6 @@
 pub mod control;
 pub mod formation;
 pub mod hal;
+#[cfg(feature = "link")]
+pub mod link;
+pub mod vehicle;

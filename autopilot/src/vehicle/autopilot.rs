@@ -1,0 +1,375 @@
+//! The vehicle: flight modes, arming and failsafes around the flight controller, stepped by
+//! [`Vehicle::tick`] once per control period. Pure: time comes in with every call, commands
+//! arrive through [`Vehicle::command`] at step boundaries, events leave through
+//! [`Vehicle::drain_events`].
+
+use super::command::{HostRequest, Severity, VehicleEvent};
+use super::geo::TangentPlane;
+use super::guidance::Guide;
+use super::mission::Mission;
+use super::mode::{FlightMode, LandedState};
+use super::offboard::OffboardState;
+use super::params::{ParamDef, Params};
+use super::settings::{Settings, own_params};
+use super::telemetry::{MissionProgress, Telemetry};
+use crate::control::{AirframeModel, ControllerKind, FlightController, Setpoint, Tuning};
+use crate::hal::{MotorCommand, ROTOR_COUNT, SensorFrame, TimeUs};
+use nalgebra::Vector3;
+
+/// Rotor speed the motors idle at when armed on the ground, rad/s.
+const IDLE_SPEED: f64 = 150.0;
+/// Share of the hover rotor speed the motors spool up to before the controller takes over.
+const SPOOL_SHARE: f64 = 0.95;
+/// Longest spool-up, s.
+const SPOOL_MAX: f64 = 2.0;
+
+/// How a vehicle is built.
+#[derive(Debug, Clone)]
+pub struct VehicleConfig {
+    /// MAVLink system id at boot.
+    pub system_id: u8,
+    /// Which controller flies.
+    pub controller: ControllerKind,
+    /// The airframe model the controller believes in.
+    pub model: AirframeModel,
+    /// Initial tuning (changeable through the SMDO_* parameters).
+    pub tuning: Tuning,
+    /// Control period, s.
+    pub dt: f64,
+    /// Geodetic origin of the world frame.
+    pub plane: TangentPlane,
+    /// The host's parameters (SIM_*), stored and echoed but passed on uninterpreted.
+    pub host_params: Vec<ParamDef>,
+}
+
+/// What the motors are doing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Motors {
+    /// Stopped (disarmed).
+    Off,
+    /// Armed on the ground, idling.
+    Idle,
+    /// Spinning up for a take-off that began at the given time.
+    Spool(TimeUs),
+    /// The flight controller flies.
+    Flying,
+}
+
+/// One autopilot.
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    pub(super) cfg: VehicleConfig,
+    pub(super) params: Params,
+    pub(super) settings: Settings,
+    pub(super) system_id: u8,
+    pub(super) controller: Option<FlightController>,
+    pub(super) armed: bool,
+    pub(super) armed_at: TimeUs,
+    pub(super) motors: Motors,
+    pub(super) mode: FlightMode,
+    pub(super) guide: Guide,
+    pub(super) failsafe: bool,
+    pub(super) home: Vector3<f64>,
+    pub(super) local_origin: Vector3<f64>,
+    pub(super) booted: bool,
+    pub(super) mission: Mission,
+    pub(super) speed_override: Option<f64>,
+    pub(super) offboard: OffboardState,
+    pub(super) ground_since: Option<TimeUs>,
+    pub(super) flew: bool,
+    pub(super) touchdown_since: Option<TimeUs>,
+    pub(super) last_setpoint: Option<Setpoint>,
+    pub(super) frame: SensorFrame,
+    pub(super) events: Vec<VehicleEvent>,
+    last_state: (bool, FlightMode, LandedState),
+}
+
+impl Vehicle {
+    /// A vehicle on the ground, disarmed, in Hold; home is set from its first sensor frame.
+    pub fn new(cfg: VehicleConfig) -> Self {
+        let params = Params::new(
+            own_params(cfg.system_id),
+            cfg.tuning,
+            cfg.host_params.clone(),
+        );
+        let settings = Settings::from_params(&params);
+        let frame = SensorFrame::at_rest(TimeUs::ZERO, Vector3::zeros(), cfg.model.gravity);
+        Vehicle {
+            system_id: cfg.system_id,
+            params,
+            settings,
+            controller: None,
+            armed: false,
+            armed_at: TimeUs::ZERO,
+            motors: Motors::Off,
+            mode: FlightMode::Hold,
+            guide: Guide::Ground,
+            failsafe: false,
+            home: Vector3::zeros(),
+            local_origin: Vector3::zeros(),
+            booted: false,
+            mission: Mission::default(),
+            speed_override: None,
+            offboard: OffboardState::default(),
+            ground_since: None,
+            flew: false,
+            touchdown_since: None,
+            last_setpoint: None,
+            frame,
+            events: Vec::new(),
+            last_state: (false, FlightMode::Hold, LandedState::OnGround),
+            cfg,
+        }
+    }
+
+    /// One control period: reads the sensors, runs the mode logic and the controller, and
+    /// returns the motor command with the vehicle's telemetry.
+    pub fn tick(&mut self, frame: &SensorFrame, now: TimeUs) -> (MotorCommand, Telemetry) {
+        self.frame = *frame;
+        if !self.booted {
+            self.booted = true;
+            self.home = frame.position;
+            self.local_origin = frame.position;
+            self.events.push(VehicleEvent::HomeChanged);
+        }
+        self.check_timers(now);
+        let motor = match self.motors {
+            Motors::Off => MotorCommand::OFF,
+            Motors::Idle => self.hold_speed(IDLE_SPEED),
+            Motors::Spool(since) => self.spool(since, now),
+            Motors::Flying => self.fly(now),
+        };
+        let state = (self.armed, self.mode, self.landed_state());
+        if state != self.last_state {
+            self.last_state = state;
+            self.events.push(VehicleEvent::StateChanged);
+        }
+        (motor, self.telemetry(now))
+    }
+
+    /// Events since the last call (heartbeat-now, status texts, parameter changes, host
+    /// requests), oldest first.
+    pub fn drain_events(&mut self) -> std::vec::Drain<'_, VehicleEvent> {
+        self.events.drain(..)
+    }
+
+    /// The current MAVLink system id.
+    pub fn system_id(&self) -> u8 {
+        self.system_id
+    }
+
+    /// The parameter table.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The stored mission.
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    pub(super) fn say(&mut self, severity: Severity, text: impl Into<String>) {
+        self.events
+            .push(VehicleEvent::StatusText(severity, text.into()));
+    }
+
+    pub(super) fn host(&mut self, r: HostRequest) {
+        self.events.push(VehicleEvent::Host(r));
+    }
+
+    /// The landed state as EXTENDED_SYS_STATE reports it.
+    pub fn landed_state(&self) -> LandedState {
+        match self.motors {
+            Motors::Off | Motors::Idle => LandedState::OnGround,
+            Motors::Spool(_) => LandedState::Takeoff,
+            Motors::Flying => self.guide.landed_state(),
+        }
+    }
+
+    /// Whether the vehicle is flying (controller in charge).
+    pub fn flying(&self) -> bool {
+        self.motors == Motors::Flying
+    }
+
+    pub(super) fn cruise(&self) -> f64 {
+        self.speed_override.unwrap_or(self.settings.cruise)
+    }
+
+    /// The position the vehicle is told to hold when a mode starts: the last setpoint if it
+    /// flies (no jump), else where it is.
+    pub(super) fn here(&self) -> Vector3<f64> {
+        match (self.motors, self.last_setpoint) {
+            (Motors::Flying, Some(sp)) => sp.position,
+            _ => self.frame.position,
+        }
+    }
+
+    pub(super) fn yaw(&self) -> f64 {
+        crate::control::geometry::yaw_of(&self.frame.attitude)
+    }
+
+    fn hold_speed(&self, speed: f64) -> MotorCommand {
+        MotorCommand {
+            torque: [self.cfg.model.steady_torque(speed); ROTOR_COUNT],
+        }
+    }
+
+    fn spool(&mut self, since: TimeUs, now: TimeUs) -> MotorCommand {
+        let m = &self.cfg.model;
+        let target = SPOOL_SHARE * m.hover_speed();
+        let slowest = self
+            .frame
+            .rotor_speed
+            .iter()
+            .copied()
+            .fold(f64::MAX, f64::min);
+        if slowest >= 0.98 * target || (now - since).as_secs_f64() > SPOOL_MAX {
+            self.motors = Motors::Flying;
+            self.flew = true;
+            self.controller = Some(FlightController::new(
+                self.cfg.controller,
+                m,
+                self.params.tuning(),
+                self.cfg.dt,
+            ));
+            self.begin_flight(now);
+            return self.fly(now);
+        }
+        let mut cmd = self.hold_speed(target);
+        for (t, w) in cmd.torque.iter_mut().zip(&self.frame.rotor_speed) {
+            if *w < 0.97 * target {
+                *t = 0.6 * m.torque_max;
+            }
+        }
+        cmd
+    }
+
+    fn fly(&mut self, now: TimeUs) -> MotorCommand {
+        let Some(sp) = self.guide(now) else {
+            return MotorCommand::OFF;
+        };
+        self.last_setpoint = Some(sp);
+        match (&mut self.controller, self.motors) {
+            (Some(c), Motors::Flying) => c.update(&self.frame, &sp),
+            _ => self.hold_speed(IDLE_SPEED),
+        }
+    }
+
+    /// Starts motors for a flight (from Idle) or reports why not.
+    pub(super) fn start_motors(&mut self, now: TimeUs) -> Result<(), String> {
+        match self.motors {
+            Motors::Off => Err("disarmed: arm first".into()),
+            Motors::Idle => {
+                self.motors = Motors::Spool(now);
+                Ok(())
+            }
+            Motors::Spool(_) | Motors::Flying => Ok(()),
+        }
+    }
+
+    /// Arms: motors idle, the pre-take-off disarm timer runs.
+    pub(super) fn arm(&mut self, now: TimeUs) {
+        self.armed = true;
+        self.armed_at = now;
+        self.flew = false;
+        self.motors = Motors::Idle;
+        self.ground_since = Some(now);
+        self.say(Severity::Info, "Armed");
+    }
+
+    /// Disarms at once (motors stop), and falls back to Hold as PX4 does after landing.
+    pub(super) fn disarm(&mut self, why: &str) {
+        self.armed = false;
+        self.motors = Motors::Off;
+        self.controller = None;
+        self.last_setpoint = None;
+        self.guide = Guide::Ground;
+        self.ground_since = None;
+        self.touchdown_since = None;
+        self.failsafe = false;
+        if self.mode != FlightMode::Mission {
+            self.mode = FlightMode::Hold;
+        }
+        self.say(Severity::Info, format!("Disarmed: {why}"));
+    }
+
+    /// Touchdown: the controller stops, the motors idle until the landing disarm.
+    pub(super) fn touchdown(&mut self, now: TimeUs) {
+        self.motors = Motors::Idle;
+        self.controller = None;
+        self.last_setpoint = None;
+        self.guide = Guide::Ground;
+        self.ground_since = Some(now);
+        self.say(Severity::Info, "Landing detected");
+    }
+
+    fn check_timers(&mut self, now: TimeUs) {
+        if self.armed && self.motors == Motors::Idle {
+            let since = self.ground_since.unwrap_or(now);
+            let on_ground = (now - since).as_secs_f64();
+            let (limit, why) = if self.flew {
+                (self.settings.disarm_land, "landed")
+            } else {
+                (self.settings.disarm_preland, "no take-off after arming")
+            };
+            // a zero pre-take-off limit disables that timer (PX4), a negative landing one too
+            let enabled = limit > 0.0 || (limit == 0.0 && self.flew);
+            if enabled && on_ground >= limit {
+                self.disarm(why);
+            }
+        }
+        if self.mode == FlightMode::Offboard && self.offboard.lost(now, self.settings.offboard_loss)
+        {
+            self.failsafe = true;
+            let t = self.settings.offboard_loss;
+            self.say(
+                Severity::Warning,
+                format!("Offboard setpoints lost for {t:.1} s: holding position"),
+            );
+            self.enter_hold(now, None);
+        }
+    }
+
+    fn telemetry(&self, now: TimeUs) -> Telemetry {
+        let f = &self.frame;
+        let hover2 = self.cfg.model.hover_speed().powi(2);
+        let mean2 = f.rotor_speed.iter().map(|w| w * w).sum::<f64>() / ROTOR_COUNT as f64;
+        let total = self.mission.len();
+        let state = if total == 0 {
+            1
+        } else if self.mission.finished() {
+            5
+        } else if self.mode == FlightMode::Mission && self.armed {
+            3
+        } else if self.mission.current() > 0 {
+            4
+        } else {
+            2
+        };
+        Telemetry {
+            time: now,
+            system_id: self.system_id,
+            armed: self.armed,
+            mode: self.mode,
+            landed: self.landed_state(),
+            failsafe: self.failsafe,
+            position: f.position,
+            velocity: f.velocity,
+            attitude: f.attitude,
+            gyro: f.gyro,
+            accel: f.accel,
+            rotor_speed: f.rotor_speed,
+            home: self.home,
+            local_origin: self.local_origin,
+            target: self.last_setpoint.map(|s| s.position),
+            mission: MissionProgress {
+                current: self.mission.current(),
+                total,
+                state,
+                in_mission_mode: self.mode == FlightMode::Mission,
+            },
+            battery: 1.0,
+            throttle: (mean2 / hover2 * 0.5).clamp(0.0, 1.0),
+        }
+    }
+}

@@ -1,0 +1,457 @@
+//! How the vehicle answers each command: checks first (every refusal says why), then the
+//! change of mode or state. Applied at a step boundary, never mid-tick.
+
+use super::autopilot::{Motors, Vehicle};
+use super::command::{
+    Altitude, HostRequest, ParamQuery, Response, Severity, VehicleCommand, VehicleEvent,
+};
+use super::geo::Geodetic;
+use super::guidance::{Guide, LandingFor};
+use super::mission::MissionError;
+use super::mode::FlightMode;
+use super::offboard::invalid_field;
+use super::params::ParamOwner;
+use super::settings::Settings;
+use crate::control::FlightController;
+use crate::hal::TimeUs;
+use nalgebra::Vector3;
+
+/// FAILURE_UNIT_SYSTEM_MOTOR.
+const FAILURE_UNIT_MOTOR: u16 = 101;
+
+impl Vehicle {
+    /// Applies `cmd` at `now` and answers it. Refusals also go out as STATUSTEXT.
+    pub fn command(&mut self, cmd: VehicleCommand, now: TimeUs) -> Response {
+        let r = self.apply(cmd, now);
+        if let Some(reason) = r.reason() {
+            let reason = reason.to_string();
+            self.say(Severity::Error, reason);
+        }
+        r
+    }
+
+    fn apply(&mut self, cmd: VehicleCommand, now: TimeUs) -> Response {
+        use VehicleCommand as C;
+        match cmd {
+            C::Arm { arm: true, force } => self.cmd_arm(force, now),
+            C::Arm { arm: false, force } => {
+                if !self.armed {
+                    Response::Accepted
+                } else if self.flying() && !force {
+                    Response::Denied(
+                        "Disarm denied: in the air (land first, or force with 21196)".into(),
+                    )
+                } else {
+                    self.disarm(if force { "forced" } else { "by command" });
+                    Response::Accepted
+                }
+            }
+            C::SetMode(m) => self.set_mode(m, now),
+            C::Takeoff { altitude } => self.takeoff(altitude, now),
+            C::Land => self.set_mode(FlightMode::Land, now),
+            C::ReturnToLaunch => self.set_mode(FlightMode::Rtl, now),
+            C::Hold => self.set_mode(FlightMode::Hold, now),
+            C::Reposition { target, speed, yaw } => self.reposition(target, speed, yaw, now),
+            C::ChangeSpeed(v) => {
+                if v.is_finite() && v > 0.0 {
+                    self.speed_override = Some(v);
+                    Response::Accepted
+                } else {
+                    Response::Denied(format!("Speed change denied: speed {v} is not positive"))
+                }
+            }
+            C::SetHome(at) => {
+                let p = match at {
+                    None => self.frame.position,
+                    Some(g)
+                        if g.lat_deg.is_finite()
+                            && g.lon_deg.is_finite()
+                            && g.alt_m.is_finite() =>
+                    {
+                        self.cfg.plane.to_ned(&g)
+                    }
+                    Some(_) => {
+                        return Response::Denied(
+                            "Set home denied: position is not a number".into(),
+                        );
+                    }
+                };
+                self.home = p;
+                self.events.push(VehicleEvent::HomeChanged);
+                Response::Accepted
+            }
+            C::Reboot => {
+                if self.armed {
+                    return Response::Denied("Reboot denied: disarm first".into());
+                }
+                self.system_id = self.settings.system_id;
+                self.mode = FlightMode::Hold;
+                self.speed_override = None;
+                self.failsafe = false;
+                self.offboard.reset();
+                self.say(Severity::Info, "Rebooted");
+                Response::Accepted
+            }
+            C::MissionStart { first } => {
+                if let Some(s) = first
+                    && !self.mission.set_current(s)
+                {
+                    return Response::Denied(format!("Mission start denied: no item {s}"));
+                }
+                self.set_mode(FlightMode::Mission, now)
+            }
+            C::InjectFailure {
+                unit,
+                kind,
+                instance,
+            } => {
+                if !self.settings.failure_injection {
+                    return Response::Denied(
+                        "Failure injection disabled: set SYS_FAILURE_EN to 1".into(),
+                    );
+                }
+                if unit != FAILURE_UNIT_MOTOR {
+                    return Response::Unsupported(format!(
+                        "Failure unit {unit} not simulated (motors only: 101)"
+                    ));
+                }
+                if !matches!(kind, 0 | 1 | 5) || instance > 4 {
+                    return Response::Unsupported(format!(
+                        "Motor failure type {kind} instance {instance} not simulated (types 0 ok, 1 off, 5 slow; instances 0-4)"
+                    ));
+                }
+                self.host(HostRequest::InjectFailure {
+                    unit,
+                    kind,
+                    instance,
+                });
+                self.say(
+                    Severity::Warning,
+                    format!("Failure injected: motor {instance} type {kind}"),
+                );
+                Response::Accepted
+            }
+            C::Setpoint(mut sp) => {
+                if let Some(field) = invalid_field(&sp) {
+                    return Response::Denied(format!(
+                        "Offboard setpoint rejected: {field} is not a number"
+                    ));
+                }
+                sp.position = sp.position.map(|p| p + self.local_origin);
+                self.offboard.receive(sp, now);
+                if self.mode == FlightMode::Offboard
+                    && self.motors == Motors::Idle
+                    && self.wants_air(&sp)
+                {
+                    let _ = self.start_motors(now);
+                }
+                Response::Accepted
+            }
+            C::ReadParams(q) => self.read_params(q),
+            C::SetParam {
+                name,
+                mav_type,
+                raw,
+            } => self.set_param(&name, mav_type, raw, now),
+            C::UploadMission(items) => match self.mission.upload(items) {
+                Ok(()) => {
+                    self.say(
+                        Severity::Info,
+                        format!("Mission of {} items stored", self.mission.len()),
+                    );
+                    Response::Accepted
+                }
+                Err(e) => Response::MissionRejected {
+                    result: match e {
+                        MissionError::Unsupported { .. } => 3,
+                        MissionError::UnsupportedFrame { .. } => 1,
+                        MissionError::Invalid { .. } => 5,
+                    },
+                    reason: format!("Mission rejected: {e}"),
+                },
+            },
+            C::ReadMission => Response::Mission(self.mission.items().to_vec()),
+            C::ClearMission => {
+                if self.mode == FlightMode::Mission && self.flying() {
+                    self.enter_hold(now, None);
+                }
+                self.mission.clear();
+                Response::Accepted
+            }
+            C::SetMissionCurrent(seq) => {
+                if self.mission.set_current(seq) {
+                    if self.mode == FlightMode::Mission && self.flying() {
+                        self.start_item(now);
+                    }
+                    Response::Accepted
+                } else {
+                    Response::Denied(format!("Set current denied: no mission item {seq}"))
+                }
+            }
+        }
+    }
+
+    fn wants_air(&self, sp: &super::command::OffboardSetpoint) -> bool {
+        sp.position
+            .is_some_and(|p| p.z < self.frame.position.z - 0.3)
+            || sp.velocity.is_some_and(|v| v.z < -0.1)
+    }
+
+    fn cmd_arm(&mut self, force: bool, now: TimeUs) -> Response {
+        if self.armed {
+            return Response::Accepted;
+        }
+        if !self.booted {
+            return Response::TemporarilyRejected("Arming denied: no position estimate yet".into());
+        }
+        if !force && matches!(self.mode, FlightMode::Land | FlightMode::Rtl) {
+            return Response::Denied(format!(
+                "Arming denied: not in a mode to arm in ({}), switch to Hold",
+                self.mode.name()
+            ));
+        }
+        if !force
+            && self.mode == FlightMode::Offboard
+            && !self.offboard.fresh(now, self.settings.offboard_loss)
+        {
+            return Response::Denied(
+                "Arming denied: offboard mode without a setpoint stream".into(),
+            );
+        }
+        self.arm(now);
+        match self.mode {
+            FlightMode::Takeoff => self.guide = Guide::Pending(None),
+            FlightMode::Mission if !self.mission.is_empty() => {}
+            FlightMode::Offboard => {
+                if self.offboard.last().is_some_and(|sp| self.wants_air(sp)) {
+                    let _ = self.start_motors(now);
+                }
+                return Response::Accepted;
+            }
+            _ => return Response::Accepted,
+        }
+        let _ = self.start_motors(now);
+        Response::Accepted
+    }
+
+    fn takeoff(&mut self, altitude: Option<Altitude>, now: TimeUs) -> Response {
+        if !self.armed {
+            return Response::Denied("Takeoff denied: disarmed, arm first".into());
+        }
+        if self.flying() {
+            return Response::Denied("Takeoff denied: already flying".into());
+        }
+        let z = match altitude {
+            None => None,
+            Some(Altitude::Amsl(a)) if a.is_finite() => Some(self.cfg.plane.origin().alt_m - a),
+            Some(Altitude::AboveHome(h)) if h.is_finite() => Some(self.home.z - h),
+            Some(_) => return Response::Denied("Takeoff denied: altitude is not a number".into()),
+        };
+        if let Some(z) = z
+            && z > self.frame.position.z - 0.5
+        {
+            return Response::Denied(
+                "Takeoff denied: altitude is less than 0.5 m above the vehicle".into(),
+            );
+        }
+        self.mode = FlightMode::Takeoff;
+        self.guide = Guide::Pending(z);
+        match self.start_motors(now) {
+            Ok(()) => Response::Accepted,
+            Err(e) => Response::Denied(format!("Takeoff denied: {e}")),
+        }
+    }
+
+    /// Switches mode, checking that it can be flown from here.
+    pub(super) fn set_mode(&mut self, mode: FlightMode, now: TimeUs) -> Response {
+        let flying = self.flying();
+        match mode {
+            FlightMode::Hold => {
+                self.failsafe = false;
+                self.enter_hold(now, None);
+            }
+            FlightMode::Takeoff => {
+                if flying {
+                    return Response::Denied("Takeoff denied: already flying".into());
+                }
+                self.mode = FlightMode::Takeoff;
+                if self.armed {
+                    self.guide = Guide::Pending(None);
+                    let _ = self.start_motors(now);
+                }
+            }
+            FlightMode::Land => {
+                self.mode = FlightMode::Land;
+                self.offboard.reset();
+                if flying {
+                    self.start_descent(now, LandingFor::Land);
+                } else if self.armed {
+                    self.flew = true;
+                    self.touchdown(now);
+                } else {
+                    self.mode = FlightMode::Hold;
+                }
+            }
+            FlightMode::Rtl => {
+                if !flying {
+                    return Response::Denied("RTL denied: not flying".into());
+                }
+                self.mode = FlightMode::Rtl;
+                self.offboard.reset();
+                self.start_rtl(now);
+            }
+            FlightMode::Mission => {
+                if self.mission.is_empty() {
+                    return Response::Denied("Mission denied: no mission uploaded".into());
+                }
+                if self.mission.finished() {
+                    self.mission.set_current(0);
+                }
+                self.mode = FlightMode::Mission;
+                self.offboard.reset();
+                if flying {
+                    self.start_item(now);
+                } else if self.armed {
+                    let _ = self.start_motors(now);
+                }
+            }
+            FlightMode::Offboard => {
+                if !self.offboard.fresh(now, self.settings.offboard_loss) {
+                    return Response::Denied(
+                        "Offboard denied: no setpoint received (send SET_POSITION_TARGET first)"
+                            .into(),
+                    );
+                }
+                self.mode = FlightMode::Offboard;
+                self.failsafe = false;
+                if flying {
+                    self.guide = Guide::Offboard;
+                } else if self
+                    .offboard
+                    .last()
+                    .is_some_and(|sp| self.armed && self.wants_air(sp))
+                {
+                    let _ = self.start_motors(now);
+                }
+            }
+        }
+        Response::Accepted
+    }
+
+    fn reposition(
+        &mut self,
+        target: Geodetic,
+        speed: Option<f64>,
+        yaw: Option<f64>,
+        now: TimeUs,
+    ) -> Response {
+        if !self.flying() {
+            return Response::Denied("Reposition denied: not flying (take off first)".into());
+        }
+        let here = self.cfg.plane.to_geodetic(&self.here());
+        let pick = |v: f64, h: f64| if v.is_finite() { v } else { h };
+        let g = Geodetic {
+            lat_deg: pick(target.lat_deg, here.lat_deg),
+            lon_deg: pick(target.lon_deg, here.lon_deg),
+            alt_m: pick(target.alt_m, here.alt_m),
+        };
+        let to: Vector3<f64> = self.cfg.plane.to_ned(&g);
+        if (to - self.here()).norm() > 10_000.0 {
+            return Response::Denied("Reposition denied: target more than 10 km away".into());
+        }
+        let speed = speed
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .unwrap_or(self.cruise());
+        let yaw = yaw.filter(|y| y.is_finite()).unwrap_or(self.yaw());
+        self.enter_hold(now, Some((to, speed, yaw)));
+        Response::Accepted
+    }
+
+    fn read_params(&self, q: ParamQuery) -> Response {
+        let count = self.params.count();
+        let entry = |i: usize| self.params.get(i);
+        match q {
+            ParamQuery::All => Response::Params {
+                entries: (0..count).filter_map(entry).collect(),
+                count,
+            },
+            ParamQuery::Index(i) => match entry(i.into()) {
+                Some(e) => Response::Params {
+                    entries: vec![e],
+                    count,
+                },
+                None => Response::ParamError {
+                    name: format!("#{i}"),
+                    missing: true,
+                    reason: format!("Parameter index {i} does not exist"),
+                },
+            },
+            ParamQuery::Name(n) => match self.params.find(&n).and_then(entry) {
+                Some(e) => Response::Params {
+                    entries: vec![e],
+                    count,
+                },
+                None => Response::ParamError {
+                    reason: format!("Parameter {n} does not exist"),
+                    name: n,
+                    missing: true,
+                },
+            },
+        }
+    }
+
+    fn set_param(&mut self, name: &str, mav_type: u8, raw: f32, now: TimeUs) -> Response {
+        let missing = |why: String| Response::ParamError {
+            name: name.into(),
+            missing: true,
+            reason: why,
+        };
+        let Some(index) = self.params.find(name) else {
+            return missing(format!("Parameter {name} does not exist"));
+        };
+        let Some((kind, range)) = self.params.kind_and_range(index) else {
+            return missing(format!("Parameter {name} does not exist"));
+        };
+        let bad = |why: String| Response::ParamError {
+            name: name.into(),
+            missing: false,
+            reason: why,
+        };
+        let Some(value) = kind.decode(mav_type, raw, range) else {
+            return bad(format!("Parameter {name} rejected: value is not a number"));
+        };
+        let changed = match self.params.set(index, value) {
+            Ok(c) => c,
+            Err(e) => return bad(format!("Parameter rejected: {e}")),
+        };
+        let count = self.params.count();
+        for i in changed {
+            if let Some(e) = self.params.get(i) {
+                if self.params.owner(i) == ParamOwner::Host {
+                    self.host(HostRequest::Param {
+                        name: e.name.clone(),
+                        value: e.value,
+                    });
+                }
+                self.events.push(VehicleEvent::ParamChanged(e, count));
+            }
+        }
+        self.settings = Settings::from_params(&self.params);
+        if name.starts_with("SMDO_") && self.controller.is_some() {
+            // the loops' gains are fixed at construction: restart them on the new tuning
+            // (each loop starts again from the measured state, so the change is bumpless
+            // up to the observers re-learning the disturbance)
+            self.controller = Some(FlightController::new(
+                self.cfg.controller,
+                &self.cfg.model,
+                self.params.tuning(),
+                self.cfg.dt,
+            ));
+        }
+        if name == "MAV_SYS_ID" && self.settings.system_id != self.system_id {
+            self.say(Severity::Info, "MAV_SYS_ID takes effect after reboot");
+        }
+        let _ = now;
+        Response::Accepted
+    }
+}

@@ -1,0 +1,389 @@
+//! What each flight mode tells the controller, tick by tick: climbs, legs, holds, the landing
+//! descent with touchdown detection, RTL's stages, mission items and offboard setpoints.
+
+use super::autopilot::Vehicle;
+use super::command::{Severity, VehicleEvent};
+use super::leg::Leg;
+use super::mission::{
+    DO_CHANGE_SPEED, NAV_LAND, NAV_LOITER_TIME, NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_TAKEOFF,
+};
+use super::mode::{FlightMode, LandedState};
+use crate::control::Setpoint;
+use crate::hal::TimeUs;
+use nalgebra::Vector3;
+
+/// Acceleration of the landing descent's speed ramp, m/s².
+const LAND_ACCEL: f64 = 0.5;
+/// The descent setpoint runs at most this far below the vehicle, m.
+const LAND_LEAD_MAX: f64 = 0.6;
+/// Touchdown: the setpoint is this far below, m, ...
+const TOUCHDOWN_LEAD: f64 = 0.3;
+/// ... while the vehicle sinks slower than this, m/s, ...
+const TOUCHDOWN_SINK: f64 = 0.1;
+/// ... for this long, s.
+const TOUCHDOWN_TIME: f64 = 0.5;
+/// A climb is complete within this of its altitude, m.
+const CLIMB_DONE: f64 = 0.15;
+
+/// What a landing is for, so touchdown can finish it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum LandingFor {
+    /// Land mode or RTL.
+    Land,
+    /// A mission's NAV_LAND item `seq`.
+    Mission(u16),
+}
+
+/// The landing descent: a setpoint sinking at the land speed below the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Descent {
+    at: Vector3<f64>,
+    speed: f64,
+    yaw: f64,
+    slow_since: Option<TimeUs>,
+    purpose: LandingFor,
+}
+
+/// After a climb.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum AfterClimb {
+    /// Hold at the top (Takeoff mode).
+    Hold,
+    /// Fly the mission.
+    Mission,
+}
+
+/// The guidance state of the current mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Guide {
+    /// On the ground, nothing to fly.
+    Ground,
+    /// Spooling up for a climb to world z (None: MIS_TAKEOFF_ALT above home).
+    Pending(Option<f64>),
+    /// Climbing away from the ground.
+    Climb(Leg, AfterClimb),
+    /// Flying a leg, then holding at its end (Hold, reposition).
+    Go(Leg),
+    /// Landing.
+    Descend(Descent),
+    /// RTL: up to the return altitude.
+    RtlClimb(Leg),
+    /// RTL: back above home.
+    RtlReturn(Leg),
+    /// A mission item's leg; `arrived` once within the acceptance radius.
+    MissionLeg {
+        leg: Leg,
+        arrived: Option<TimeUs>,
+        land: bool,
+    },
+    /// Following offboard setpoints.
+    Offboard,
+}
+
+impl Guide {
+    /// The landed state while flying this guidance.
+    pub(super) fn landed_state(&self) -> LandedState {
+        match self {
+            Guide::Pending(_) | Guide::Climb(..) => LandedState::Takeoff,
+            Guide::Descend(_) => LandedState::Landing,
+            _ => LandedState::InAir,
+        }
+    }
+}
+
+impl Vehicle {
+    /// The setpoint of this tick (None: nothing to fly).
+    pub(super) fn guide(&mut self, now: TimeUs) -> Option<Setpoint> {
+        match self.guide {
+            Guide::Ground | Guide::Pending(_) => {
+                self.guide = Guide::Go(Leg::hold(self.frame.position, self.yaw()));
+                self.guide(now)
+            }
+            Guide::Climb(leg, then) => {
+                if leg.done(now) && (self.frame.position.z - leg.end().z).abs() < CLIMB_DONE {
+                    match then {
+                        AfterClimb::Hold => {
+                            self.mode = FlightMode::Hold;
+                            self.guide = Guide::Go(Leg::hold(leg.end(), leg.yaw));
+                            self.say(Severity::Info, "Takeoff complete");
+                        }
+                        AfterClimb::Mission => {
+                            if self
+                                .mission
+                                .current_item()
+                                .is_some_and(|i| i.command == NAV_TAKEOFF)
+                            {
+                                self.item_reached(now);
+                            } else {
+                                self.start_item(now);
+                            }
+                        }
+                    }
+                }
+                Some(leg.sample(now))
+            }
+            Guide::Go(leg) => Some(leg.sample(now)),
+            Guide::Descend(d) => self.descend(d, now),
+            Guide::RtlClimb(leg) => {
+                if leg.done(now) {
+                    let home = Vector3::new(self.home.x, self.home.y, leg.end().z);
+                    let back = Leg::new(
+                        leg.end(),
+                        home,
+                        now,
+                        self.cruise(),
+                        self.settings.climb,
+                        leg.yaw,
+                    );
+                    self.guide = Guide::RtlReturn(back);
+                }
+                Some(leg.sample(now))
+            }
+            Guide::RtlReturn(leg) => {
+                if leg.done(now) {
+                    self.start_descent(now, LandingFor::Land);
+                }
+                Some(leg.sample(now))
+            }
+            Guide::MissionLeg { leg, arrived, land } => self.mission_leg(leg, arrived, land, now),
+            Guide::Offboard => {
+                let (here, yaw) = (self.frame.position, self.yaw());
+                self.offboard.command(here, yaw, self.cfg.dt)
+            }
+        }
+    }
+
+    /// The controller has just taken over after the spool-up: start the mode's flight.
+    pub(super) fn begin_flight(&mut self, now: TimeUs) {
+        let here = self.frame.position;
+        let yaw = self.yaw();
+        let default_z = self.home.z - self.settings.takeoff_alt;
+        match self.mode {
+            FlightMode::Offboard => self.guide = Guide::Offboard,
+            FlightMode::Mission => {
+                let item_z = self
+                    .mission
+                    .current_item()
+                    .filter(|i| i.command == NAV_TAKEOFF)
+                    .and_then(|i| self.item_target(i))
+                    .map(|t| t.z);
+                let top = Vector3::new(
+                    here.x,
+                    here.y,
+                    item_z.unwrap_or(default_z).min(here.z - 0.5),
+                );
+                self.guide = Guide::Climb(
+                    Leg::new(here, top, now, self.cruise(), self.settings.climb, yaw),
+                    AfterClimb::Mission,
+                );
+            }
+            _ => {
+                let z = match self.guide {
+                    Guide::Pending(Some(z)) => z,
+                    _ => default_z,
+                };
+                self.mode = FlightMode::Takeoff;
+                let top = Vector3::new(here.x, here.y, z.min(here.z - 0.5));
+                self.guide = Guide::Climb(
+                    Leg::new(here, top, now, self.cruise(), self.settings.climb, yaw),
+                    AfterClimb::Hold,
+                );
+            }
+        }
+    }
+
+    /// Hold: at `target` (flown to at `speed`), or where the vehicle is.
+    pub(super) fn enter_hold(&mut self, now: TimeUs, target: Option<(Vector3<f64>, f64, f64)>) {
+        self.mode = FlightMode::Hold;
+        self.offboard.reset();
+        if self.flying() {
+            let here = self.here();
+            let leg = match target {
+                Some((to, speed, yaw)) => Leg::new(here, to, now, speed, self.settings.climb, yaw),
+                None => Leg::hold(self.frame.position, self.yaw()),
+            };
+            self.guide = Guide::Go(leg);
+        }
+    }
+
+    /// Starts the landing descent where the vehicle is.
+    pub(super) fn start_descent(&mut self, _now: TimeUs, purpose: LandingFor) {
+        let at = self.here();
+        self.guide = Guide::Descend(Descent {
+            at,
+            speed: self.last_setpoint.map_or(0.0, |s| s.velocity.z.max(0.0)),
+            yaw: self.last_setpoint.map_or(self.yaw(), |s| s.yaw),
+            slow_since: None,
+            purpose,
+        });
+    }
+
+    /// RTL from where the vehicle is: up (never down) to RTL_RETURN_ALT, home, land.
+    pub(super) fn start_rtl(&mut self, now: TimeUs) {
+        let here = self.here();
+        let z = here.z.min(self.home.z - self.settings.rtl_alt);
+        let up = Leg::new(
+            here,
+            Vector3::new(here.x, here.y, z),
+            now,
+            self.cruise(),
+            self.settings.climb,
+            self.yaw(),
+        );
+        self.guide = Guide::RtlClimb(up);
+    }
+
+    fn descend(&mut self, mut d: Descent, now: TimeUs) -> Option<Setpoint> {
+        let dt = self.cfg.dt;
+        let f = self.frame;
+        d.speed = (d.speed + LAND_ACCEL * dt).min(self.settings.land_speed);
+        d.at.z = (d.at.z + d.speed * dt).min(f.position.z + LAND_LEAD_MAX);
+        let slow = f.velocity.z < TOUCHDOWN_SINK && d.at.z > f.position.z + TOUCHDOWN_LEAD;
+        d.slow_since = if slow {
+            d.slow_since.or(Some(now))
+        } else {
+            None
+        };
+        if d.slow_since
+            .is_some_and(|t| (now - t).as_secs_f64() >= TOUCHDOWN_TIME)
+        {
+            self.touchdown(now);
+            if let LandingFor::Mission(seq) = d.purpose {
+                self.events.push(VehicleEvent::MissionItemReached(seq));
+                self.mission.advance();
+            }
+            return None;
+        }
+        self.guide = Guide::Descend(d);
+        Some(Setpoint {
+            position: d.at,
+            velocity: Vector3::new(0.0, 0.0, d.speed),
+            acceleration: Vector3::zeros(),
+            yaw: d.yaw,
+        })
+    }
+
+    fn item_target(&self, item: &super::mission::MissionItem) -> Option<Vector3<f64>> {
+        item.target(
+            &self.cfg.plane,
+            &self.home,
+            &self.local_origin,
+            &self.here(),
+        )
+    }
+
+    /// Starts the current mission item (DO items take effect at once).
+    pub(super) fn start_item(&mut self, now: TimeUs) {
+        loop {
+            let Some(item) = self.mission.current_item().copied() else {
+                self.finish_mission(now);
+                return;
+            };
+            let here = self.here();
+            let yaw = if item.params[3].is_finite() && item.command != DO_CHANGE_SPEED {
+                f64::from(item.params[3]).to_radians()
+            } else {
+                self.last_setpoint.map_or(self.yaw(), |s| s.yaw)
+            };
+            match item.command {
+                DO_CHANGE_SPEED => {
+                    if item.params[1] > 0.0 {
+                        self.speed_override = Some(f64::from(item.params[1]));
+                    }
+                    self.events
+                        .push(VehicleEvent::MissionItemReached(self.mission.current()));
+                    if self.mission.advance() {
+                        self.finish_mission(now);
+                        return;
+                    }
+                }
+                NAV_RETURN_TO_LAUNCH => {
+                    self.events
+                        .push(VehicleEvent::MissionItemReached(self.mission.current()));
+                    self.mission.advance();
+                    self.mode = FlightMode::Rtl;
+                    self.start_rtl(now);
+                    return;
+                }
+                _ => {
+                    let target = self.item_target(&item).unwrap_or(here);
+                    let (to, land) = match item.command {
+                        NAV_TAKEOFF => (Vector3::new(here.x, here.y, target.z), false),
+                        NAV_LAND => (Vector3::new(target.x, target.y, here.z), true),
+                        _ => (target, false),
+                    };
+                    let leg = Leg::new(here, to, now, self.cruise(), self.settings.climb, yaw);
+                    self.guide = Guide::MissionLeg {
+                        leg,
+                        arrived: None,
+                        land,
+                    };
+                    return;
+                }
+            }
+        }
+    }
+
+    fn mission_leg(
+        &mut self,
+        leg: Leg,
+        arrived: Option<TimeUs>,
+        land: bool,
+        now: TimeUs,
+    ) -> Option<Setpoint> {
+        let sp = leg.sample(now);
+        let Some(item) = self.mission.current_item().copied() else {
+            self.finish_mission(now);
+            return Some(sp);
+        };
+        let radius = if item.params[1] > 0.0 && item.command != NAV_LOITER_TIME {
+            f64::from(item.params[1])
+        } else {
+            self.settings.acceptance
+        };
+        if !leg.done(now) || (self.frame.position - leg.end()).norm() > radius.max(0.05) {
+            return Some(sp);
+        }
+        if land {
+            let seq = self.mission.current();
+            self.start_descent(now, LandingFor::Mission(seq));
+            return Some(sp);
+        }
+        let t0 = arrived.unwrap_or(now);
+        self.guide = Guide::MissionLeg {
+            leg,
+            arrived: Some(t0),
+            land,
+        };
+        let hold = match item.command {
+            NAV_LOITER_UNLIM => f64::INFINITY,
+            _ => f64::from(item.params[0]).max(0.0),
+        };
+        if (now - t0).as_secs_f64() >= hold {
+            self.item_reached(now);
+        }
+        Some(sp)
+    }
+
+    fn item_reached(&mut self, now: TimeUs) {
+        let seq = self.mission.current();
+        let autocontinue = self.mission.current_item().is_none_or(|i| i.autocontinue);
+        self.events.push(VehicleEvent::MissionItemReached(seq));
+        if self.mission.advance() {
+            self.finish_mission(now);
+        } else if autocontinue {
+            self.start_item(now);
+        } else {
+            self.guide = Guide::Go(Leg::hold(self.here(), self.yaw()));
+        }
+    }
+
+    fn finish_mission(&mut self, _now: TimeUs) {
+        let here = self.here();
+        let yaw = self.last_setpoint.map_or(self.yaw(), |s| s.yaw);
+        if self.flying() {
+            self.guide = Guide::Go(Leg::hold(here, yaw));
+        }
+        self.say(Severity::Info, "Mission finished, holding at the last item");
+    }
+}

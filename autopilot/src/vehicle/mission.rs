@@ -1,0 +1,284 @@
+//! Mission storage: the items a ground station uploaded, kept as they came so a download
+//! returns them unchanged, and read as flight targets when flown.
+
+use super::geo::{Geodetic, TangentPlane};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// MAV_CMD_NAV_WAYPOINT.
+pub const NAV_WAYPOINT: u16 = 16;
+/// MAV_CMD_NAV_LOITER_UNLIM.
+pub const NAV_LOITER_UNLIM: u16 = 17;
+/// MAV_CMD_NAV_LOITER_TIME.
+pub const NAV_LOITER_TIME: u16 = 19;
+/// MAV_CMD_NAV_RETURN_TO_LAUNCH.
+pub const NAV_RETURN_TO_LAUNCH: u16 = 20;
+/// MAV_CMD_NAV_LAND.
+pub const NAV_LAND: u16 = 21;
+/// MAV_CMD_NAV_TAKEOFF.
+pub const NAV_TAKEOFF: u16 = 22;
+/// MAV_CMD_DO_CHANGE_SPEED.
+pub const DO_CHANGE_SPEED: u16 = 178;
+
+/// Where an item's coordinates are measured from (MAV_FRAME, both numberings folded).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ItemFrame {
+    /// Latitude, longitude, altitude AMSL (MAV_FRAME_GLOBAL 0 / GLOBAL_INT 5).
+    Global,
+    /// Latitude, longitude, altitude above home (3 / 6; terrain frames 10 / 11 read the same
+    /// over the flat simulated ground).
+    GlobalRelative,
+    /// North, east, down in metres from the vehicle's local origin (MAV_FRAME_LOCAL_NED 1).
+    LocalNed,
+    /// No position: a DO command (MAV_FRAME_MISSION 2).
+    Mission,
+}
+
+impl ItemFrame {
+    /// The frame a MAV_FRAME number stands for, if the vehicle flies it.
+    pub fn from_mav(frame: u8) -> Option<ItemFrame> {
+        match frame {
+            0 | 5 => Some(ItemFrame::Global),
+            3 | 6 | 10 | 11 => Some(ItemFrame::GlobalRelative),
+            1 => Some(ItemFrame::LocalNed),
+            2 => Some(ItemFrame::Mission),
+            _ => None,
+        }
+    }
+}
+
+/// One mission item as MISSION_ITEM_INT carries it (MISSION_ITEM's degrees are scaled by 1e7
+/// on the way in and back on the way out).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MissionItem {
+    /// MAV_FRAME number as uploaded.
+    pub frame: u8,
+    /// MAV_CMD.
+    pub command: u16,
+    /// Continue to the next item when this one is reached.
+    pub autocontinue: bool,
+    /// param1..param4.
+    pub params: [f32; 4],
+    /// Latitude ·1e7 (global frames) or x ·1e4 m (local frame).
+    pub x: i32,
+    /// Longitude ·1e7 or y ·1e4 m.
+    pub y: i32,
+    /// Altitude, m, or z (local frame).
+    pub z: f32,
+}
+
+/// Why an upload was refused, as MISSION_ACK reports it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MissionError {
+    /// An item's command is not one this vehicle flies (MAV_MISSION_UNSUPPORTED).
+    #[error("mission item {seq}: command {command} is not supported")]
+    Unsupported {
+        /// Item index.
+        seq: u16,
+        /// Its MAV_CMD.
+        command: u16,
+    },
+    /// An item's frame is not one this vehicle flies (MAV_MISSION_UNSUPPORTED_FRAME).
+    #[error("mission item {seq}: frame {frame} is not supported")]
+    UnsupportedFrame {
+        /// Item index.
+        seq: u16,
+        /// Its MAV_FRAME.
+        frame: u8,
+    },
+    /// A coordinate or parameter is not a number (MAV_MISSION_INVALID).
+    #[error("mission item {seq}: {what} is not a finite number")]
+    Invalid {
+        /// Item index.
+        seq: u16,
+        /// Which value.
+        what: &'static str,
+    },
+}
+
+impl MissionItem {
+    /// Whether this item moves the vehicle somewhere (its position matters).
+    pub fn is_nav(&self) -> bool {
+        matches!(
+            self.command,
+            NAV_WAYPOINT | NAV_LOITER_UNLIM | NAV_LOITER_TIME | NAV_LAND | NAV_TAKEOFF
+        )
+    }
+
+    /// Checks that the vehicle can fly item `seq`.
+    pub fn check(&self, seq: u16) -> Result<(), MissionError> {
+        let supported =
+            self.is_nav() || matches!(self.command, NAV_RETURN_TO_LAUNCH | DO_CHANGE_SPEED);
+        if !supported {
+            return Err(MissionError::Unsupported {
+                seq,
+                command: self.command,
+            });
+        }
+        if ItemFrame::from_mav(self.frame).is_none() {
+            return Err(MissionError::UnsupportedFrame {
+                seq,
+                frame: self.frame,
+            });
+        }
+        if self.is_nav() && !self.z.is_finite() {
+            return Err(MissionError::Invalid { seq, what: "z" });
+        }
+        Ok(())
+    }
+
+    /// The world point (NED, m) the item flies to, given the geodetic plane, the vehicle's
+    /// home (for relative altitudes) and local origin (for local items). A latitude and
+    /// longitude of zero (as MAVSDK sends for "here") means the vehicle's `current` point.
+    pub fn target(
+        &self,
+        plane: &TangentPlane,
+        home: &Vector3<f64>,
+        local_origin: &Vector3<f64>,
+        current: &Vector3<f64>,
+    ) -> Option<Vector3<f64>> {
+        let frame = ItemFrame::from_mav(self.frame)?;
+        let z = f64::from(self.z);
+        let here = self.x == 0 && self.y == 0;
+        let horizontal = |alt_amsl: f64| {
+            if here {
+                Vector3::new(current.x, current.y, plane.origin().alt_m - alt_amsl)
+            } else {
+                plane.to_ned(&Geodetic {
+                    lat_deg: f64::from(self.x) * 1e-7,
+                    lon_deg: f64::from(self.y) * 1e-7,
+                    alt_m: alt_amsl,
+                })
+            }
+        };
+        match frame {
+            ItemFrame::Global => Some(horizontal(z)),
+            ItemFrame::GlobalRelative => Some(horizontal(plane.origin().alt_m - home.z + z)),
+            ItemFrame::LocalNed => Some(
+                local_origin + Vector3::new(f64::from(self.x) * 1e-4, f64::from(self.y) * 1e-4, z),
+            ),
+            ItemFrame::Mission => None,
+        }
+    }
+}
+
+/// The stored mission and where in it the vehicle is.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Mission {
+    items: Vec<MissionItem>,
+    current: u16,
+    finished: bool,
+}
+
+impl Mission {
+    /// Replaces the mission with `items` if every item can be flown.
+    pub fn upload(&mut self, items: Vec<MissionItem>) -> Result<(), MissionError> {
+        for (seq, it) in items.iter().enumerate() {
+            it.check(seq as u16)?;
+        }
+        self.items = items;
+        self.current = 0;
+        self.finished = false;
+        Ok(())
+    }
+
+    /// Removes every item.
+    pub fn clear(&mut self) {
+        *self = Mission::default();
+    }
+
+    /// The items, as uploaded.
+    pub fn items(&self) -> &[MissionItem] {
+        &self.items
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> u16 {
+        self.items.len() as u16
+    }
+
+    /// Whether there are no items.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// The item the vehicle flies (or will fly) next.
+    pub fn current(&self) -> u16 {
+        self.current
+    }
+
+    /// Moves the current item to `seq`; false if there is no such item.
+    pub fn set_current(&mut self, seq: u16) -> bool {
+        if usize::from(seq) < self.items.len() {
+            self.current = seq;
+            self.finished = false;
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Marks the current item done and moves on; true when that was the last one.
+    pub fn advance(&mut self) -> bool {
+        if usize::from(self.current) + 1 < self.items.len() {
+            self.current += 1;
+            false
+        } else {
+            self.finished = true;
+            true
+        }
+    }
+
+    /// Whether the last item has been reached.
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The current item.
+    pub fn current_item(&self) -> Option<&MissionItem> {
+        self.items.get(usize::from(self.current))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wp(x: i32, y: i32, z: f32) -> MissionItem {
+        MissionItem {
+            frame: 3,
+            command: NAV_WAYPOINT,
+            autocontinue: true,
+            params: [0.0; 4],
+            x,
+            y,
+            z,
+        }
+    }
+
+    #[test]
+    fn uploads_are_checked_and_targets_follow_the_frame() {
+        let mut m = Mission::default();
+        let mut bad = wp(0, 0, 5.0);
+        bad.command = 2000;
+        assert!(matches!(
+            m.upload(vec![wp(0, 0, 5.0), bad]),
+            Err(MissionError::Unsupported { seq: 1, .. })
+        ));
+        let plane = TangentPlane::default();
+        let o = plane.origin();
+        let item = wp(
+            (o.lat_deg * 1e7).round() as i32,
+            (o.lon_deg * 1e7).round() as i32,
+            5.0,
+        );
+        m.upload(vec![item, wp(0, 0, 3.0)]).unwrap();
+        let home = Vector3::new(0.0, 0.0, 0.0);
+        let t = item.target(&plane, &home, &home, &home).unwrap();
+        assert!(t.xy().norm() < 0.02 && (t.z + 5.0).abs() < 1e-9, "{t}");
+        let here = wp(0, 0, 3.0).target(&plane, &home, &home, &Vector3::new(1.0, 2.0, -7.0));
+        assert_eq!(here, Some(Vector3::new(1.0, 2.0, -3.0)));
+        assert!(!m.advance());
+        assert!(m.advance() && m.finished());
+    }
+}

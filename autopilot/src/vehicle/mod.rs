@@ -1,0 +1,45 @@
+//! The vehicle layer: flight modes, arming, failsafes, parameters and missions around the
+//! flight controller (DESIGN.md layer 4).
+//!
+//! Pure, like the controller: no clock, no socket. [`Vehicle::command`] applies a plain
+//! [`VehicleCommand`] at a step boundary, [`Vehicle::tick`] turns a sensor frame into a motor
+//! command and a [`Telemetry`] snapshot, and [`Vehicle::drain_events`] hands out what the
+//! vehicle announces (heartbeat-now, status texts, parameter changes, and the opaque
+//! [`HostRequest`]s a simulator applies to its physics). The MAVLink link translates to and
+//! from these types; a scenario or a test can drive them directly.
+//!
+//! Its personality is PX4's (DESIGN.md §5): Hold (AUTO.LOITER) on the ground, take-off to
+//! MIS_TAKEOFF_ALT, auto-disarm after landing and after an unused arming, offboard accepted
+//! after the first valid setpoint and left after COM_OF_LOSS_T without one.
+
+mod autopilot;
+mod command;
+mod dispatch;
+mod geo;
+mod guidance;
+mod leg;
+mod mission;
+mod mode;
+mod offboard;
+mod params;
+mod settings;
+mod telemetry;
+mod tuning_params;
+
+pub use autopilot::{Vehicle, VehicleConfig};
+pub use command::{
+    Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, VehicleCommand,
+    VehicleEvent,
+};
+pub use geo::{Geodetic, TangentPlane};
+pub use leg::Leg;
+pub use mission::{ItemFrame, Mission, MissionError, MissionItem};
+pub use mode::{FlightMode, LandedState};
+pub use offboard::OffboardState;
+pub use params::{
+    MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32, ParamDef, ParamEntry, ParamError, ParamKind,
+    ParamOwner, Params,
+};
+pub use settings::Settings;
+pub use telemetry::{MissionProgress, Telemetry};
+pub use tuning_params::tuning_param_names;

@@ -1,0 +1,138 @@
+//! Flight modes and their PX4 `custom_mode` encoding.
+//!
+//! The vehicle reports itself as PX4 (DESIGN.md §5), so MAVSDK and pymavlink agree on mode
+//! names only if the modes are encoded exactly as PX4 does: main mode in byte 2 of the
+//! little-endian `custom_mode`, sub mode in byte 3 (`px4_custom_mode.h`).
+
+use serde::{Deserialize, Serialize};
+
+/// PX4 main mode AUTO.
+pub const PX4_MAIN_AUTO: u8 = 4;
+/// PX4 main mode OFFBOARD.
+pub const PX4_MAIN_OFFBOARD: u8 = 6;
+
+/// What the vehicle is doing, as a ground station names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum FlightMode {
+    /// AUTO.LOITER: hold the current position (also the mode on the ground, as PX4 SITL).
+    Hold,
+    /// AUTO.TAKEOFF: climb above home to the take-off altitude, then Hold.
+    Takeoff,
+    /// AUTO.LAND: descend where it is, disarm at touchdown.
+    Land,
+    /// AUTO.RTL: climb to RTL_RETURN_ALT, fly home, land.
+    Rtl,
+    /// AUTO.MISSION: fly the uploaded mission.
+    Mission,
+    /// OFFBOARD: follow the setpoints a companion streams.
+    Offboard,
+}
+
+impl FlightMode {
+    /// PX4 (main, sub) of this mode.
+    pub fn px4(self) -> (u8, u8) {
+        match self {
+            FlightMode::Hold => (PX4_MAIN_AUTO, 3),
+            FlightMode::Takeoff => (PX4_MAIN_AUTO, 2),
+            FlightMode::Land => (PX4_MAIN_AUTO, 6),
+            FlightMode::Rtl => (PX4_MAIN_AUTO, 5),
+            FlightMode::Mission => (PX4_MAIN_AUTO, 4),
+            FlightMode::Offboard => (PX4_MAIN_OFFBOARD, 0),
+        }
+    }
+
+    /// The HEARTBEAT `custom_mode` of this mode: `(main << 16) | (sub << 24)`.
+    pub fn custom_mode(self) -> u32 {
+        let (main, sub) = self.px4();
+        (u32::from(main) << 16) | (u32::from(sub) << 24)
+    }
+
+    /// The mode a DO_SET_MODE (main, sub) asks for, if this vehicle has it. PX4's AUTO with
+    /// sub mode 0 is read as Mission (what `mavutil.set_mode_auto` style clients mean).
+    pub fn from_px4(main: u8, sub: u8) -> Option<FlightMode> {
+        match (main, sub) {
+            (PX4_MAIN_AUTO, 3) => Some(FlightMode::Hold),
+            (PX4_MAIN_AUTO, 2) => Some(FlightMode::Takeoff),
+            (PX4_MAIN_AUTO, 6) => Some(FlightMode::Land),
+            (PX4_MAIN_AUTO, 5) => Some(FlightMode::Rtl),
+            (PX4_MAIN_AUTO, 4) | (PX4_MAIN_AUTO, 0) => Some(FlightMode::Mission),
+            (PX4_MAIN_OFFBOARD, _) => Some(FlightMode::Offboard),
+            _ => None,
+        }
+    }
+
+    /// The mode's name as PX4 and pymavlink print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            FlightMode::Hold => "LOITER",
+            FlightMode::Takeoff => "TAKEOFF",
+            FlightMode::Land => "LAND",
+            FlightMode::Rtl => "RTL",
+            FlightMode::Mission => "MISSION",
+            FlightMode::Offboard => "OFFBOARD",
+        }
+    }
+
+    /// Whether the mode is one of PX4's AUTO modes (their HEARTBEAT base_mode carries
+    /// STABILIZE | GUIDED | AUTO; OFFBOARD carries STABILIZE | GUIDED).
+    pub fn is_auto(self) -> bool {
+        self.px4().0 == PX4_MAIN_AUTO
+    }
+}
+
+/// Where the vehicle is relative to the ground (MAV_LANDED_STATE), for EXTENDED_SYS_STATE.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LandedState {
+    /// On the ground (disarmed, idling or spooling up).
+    OnGround,
+    /// Climbing away from the ground after a take-off command.
+    Takeoff,
+    /// Flying.
+    InAir,
+    /// Descending to land.
+    Landing,
+}
+
+impl LandedState {
+    /// MAV_LANDED_STATE number (1 on ground, 2 in air, 3 takeoff, 4 landing).
+    pub fn mav(self) -> u8 {
+        match self {
+            LandedState::OnGround => 1,
+            LandedState::InAir => 2,
+            LandedState::Takeoff => 3,
+            LandedState::Landing => 4,
+        }
+    }
+
+    /// Whether MAVSDK's `in_air` is true for this state.
+    pub fn in_air(self) -> bool {
+        self != LandedState::OnGround
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn custom_modes_match_px4() {
+        assert_eq!(FlightMode::Hold.custom_mode(), 50_593_792);
+        assert_eq!(FlightMode::Takeoff.custom_mode(), 33_816_576);
+        assert_eq!(FlightMode::Mission.custom_mode(), 67_371_008);
+        assert_eq!(FlightMode::Rtl.custom_mode(), 84_148_224);
+        assert_eq!(FlightMode::Land.custom_mode(), 100_925_440);
+        assert_eq!(FlightMode::Offboard.custom_mode(), 393_216);
+        for m in [
+            FlightMode::Hold,
+            FlightMode::Takeoff,
+            FlightMode::Land,
+            FlightMode::Rtl,
+            FlightMode::Mission,
+            FlightMode::Offboard,
+        ] {
+            let (a, b) = m.px4();
+            assert_eq!(FlightMode::from_px4(a, b), Some(m));
+        }
+        assert_eq!(FlightMode::from_px4(1, 0), None);
+    }
+}

@@ -1,0 +1,75 @@
+//! The vehicle's own parameters (PX4 names and PX4-like defaults, scaled to the X-4) and the
+//! typed copy of them the flight logic reads every tick.
+
+use super::params::{ParamDef, Params};
+
+/// Typed values of the vehicle's own parameters, refreshed whenever one is set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// MIS_TAKEOFF_ALT: take-off altitude above home, m.
+    pub takeoff_alt: f64,
+    /// RTL_RETURN_ALT: altitude above home at which RTL flies back, m.
+    pub rtl_alt: f64,
+    /// MPC_XY_CRUISE: horizontal speed of automatic legs, m/s.
+    pub cruise: f64,
+    /// MPC_Z_VEL_MAX_UP: climb speed of automatic legs, m/s.
+    pub climb: f64,
+    /// MPC_LAND_SPEED: descent speed when landing, m/s.
+    pub land_speed: f64,
+    /// NAV_ACC_RAD: distance at which a waypoint counts as reached, m.
+    pub acceptance: f64,
+    /// COM_OF_LOSS_T: offboard setpoints older than this end offboard, s.
+    pub offboard_loss: f64,
+    /// COM_DISARM_LAND: disarm this long after touchdown, s (negative: never).
+    pub disarm_land: f64,
+    /// COM_DISARM_PRELAND: disarm if armed this long without taking off, s (0: never).
+    pub disarm_preland: f64,
+    /// SYS_FAILURE_EN: MAV_CMD_INJECT_FAILURE is honoured.
+    pub failure_injection: bool,
+    /// MAV_SYS_ID: the system id to use after the next reboot.
+    pub system_id: u8,
+}
+
+/// The vehicle's own parameter definitions with their defaults, for system id `sysid`.
+pub fn own_params(sysid: u8) -> Vec<ParamDef> {
+    vec![
+        ParamDef::real("MIS_TAKEOFF_ALT", 2.5, 0.5, 100.0),
+        ParamDef::real("RTL_RETURN_ALT", 10.0, 1.0, 150.0),
+        ParamDef::real("MPC_XY_CRUISE", 2.0, 0.2, 5.0),
+        ParamDef::real("MPC_Z_VEL_MAX_UP", 1.0, 0.2, 3.0),
+        ParamDef::real("MPC_LAND_SPEED", 0.5, 0.2, 1.5),
+        ParamDef::real("NAV_ACC_RAD", 0.5, 0.05, 10.0),
+        ParamDef::int("MAV_SYS_ID", sysid.into(), 1, 254),
+        ParamDef::real("COM_OF_LOSS_T", 1.0, 0.1, 60.0),
+        ParamDef::real("COM_DISARM_LAND", 2.0, -1.0, 20.0),
+        ParamDef::real("COM_DISARM_PRELAND", 10.0, 0.0, 60.0),
+        ParamDef::int("SYS_FAILURE_EN", 0, 0, 1),
+        // read by MAVSDK and QGC at connection; kept at PX4's defaults, not acted upon
+        ParamDef::int("COM_RCL_EXCEPT", 4, 0, 31),
+        ParamDef::int("NAV_DLL_ACT", 0, 0, 6),
+        ParamDef::int("COM_OBL_RC_ACT", 0, 0, 7),
+    ]
+}
+
+impl Settings {
+    /// The typed view of `params`.
+    pub fn from_params(p: &Params) -> Self {
+        let v = |n: &str, default: f64| {
+            let x = p.value(n);
+            if x.is_finite() { x } else { default }
+        };
+        Settings {
+            takeoff_alt: v("MIS_TAKEOFF_ALT", 2.5),
+            rtl_alt: v("RTL_RETURN_ALT", 10.0),
+            cruise: v("MPC_XY_CRUISE", 2.0),
+            climb: v("MPC_Z_VEL_MAX_UP", 1.0),
+            land_speed: v("MPC_LAND_SPEED", 0.5),
+            acceptance: v("NAV_ACC_RAD", 0.5),
+            offboard_loss: v("COM_OF_LOSS_T", 1.0),
+            disarm_land: v("COM_DISARM_LAND", 2.0),
+            disarm_preland: v("COM_DISARM_PRELAND", 10.0),
+            failure_injection: v("SYS_FAILURE_EN", 0.0) >= 1.0,
+            system_id: v("MAV_SYS_ID", 1.0).clamp(1.0, 254.0) as u8,
+        }
+    }
+}
