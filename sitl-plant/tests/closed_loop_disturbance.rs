@@ -12,7 +12,6 @@ fn gust_log(kind: ControllerKind) -> Vec<Sample> {
 }
 
 #[test]
-#[ignore = "not met by the default tuning: SMDO 0.584 m vs PID 0.662 m (ratio 0.88, need ≤ 1/3)"]
 fn smdo_gust_peak_is_three_times_smaller_than_px4_pid() {
     let smdo = max_over(&gust_log(ControllerKind::Smdo), 2.5, 10.0, error);
     let pid = max_over(&gust_log(ControllerKind::Pid), 2.5, 10.0, error);
@@ -38,7 +37,6 @@ fn translation_observer_tracks_the_y_gust() {
 }
 
 #[test]
-#[ignore = "not met by the default tuning: at 6.5 s (the z pulse's end, ẇ = 0, ẅ = 19.7 m/s³) |v̂| is 12.3 % of πA/T"]
 fn translation_observer_tracks_the_z_gust() {
     let log = gust_log(ControllerKind::Smdo);
     let e = v_hat_error(&log, 6.5, 2, std::f64::consts::PI);

@@ -1,9 +1,9 @@
 //! Every tuning value of the flight controller in one serde-able struct, with its default.
 //!
-//! The default is the prototype's round-2 tuning (recipe §8.2, found by a search scored on the
-//! whole robustness matrix), replicated value for value; values the recipe does not give (the yaw
-//! reference, the acceleration-jump threshold) are marked. Units are SI and stated per field in
-//! the loops' own tuning types. No scenario carries gains of its own.
+//! Two presets: the prototype's round-2 tuning (recipe §8.2) replicated, and the default, which
+//! this project's own search (`sitl-plant/examples/tuning_search.rs`) found from it, scored on
+//! every nominal threshold of issue 3 and a robustness subset with sensor noise at once. Units
+//! are SI and stated per field in the loops' own tuning types. No scenario carries gains of its own.
 
 use super::allocation::AllocationTuning;
 use super::attitude::AttitudeTuning;
@@ -40,8 +40,10 @@ pub struct Tuning {
     pub pid: PidTuning,
 }
 
-impl Default for Tuning {
-    fn default() -> Self {
+impl Tuning {
+    /// The prototype's round-2 tuning (recipe §8.2), replicated value for value; values the
+    /// recipe does not give (the yaw reference, the acceleration-jump threshold) are marked.
+    pub fn recipe_round2() -> Self {
         Tuning {
             position_reference: PositionReferenceTuning {
                 enabled: true,
@@ -139,6 +141,63 @@ impl Default for Tuning {
             },
             pid: PidTuning::px4_defaults(),
         }
+    }
+
+    /// The search's tuning (`examples/tuning_search.rs`, seed 1, 40 rounds of 8 from
+    /// [`Tuning::recipe_round2`]), rounded to four significant digits. Compared with round 2 it has
+    /// a faster, stiffer thrust-direction reference (k_r 29.7 s⁻¹, J 786 rad/s³), a slower
+    /// horizontal translation loop with a faster observer, a slow attitude observer (β 4.4 s⁻¹)
+    /// and an even slower rotor loop (ω 6.6 rad/s): the observers do most of the work.
+    pub fn searched() -> Self {
+        let mut t = Self::recipe_round2();
+        let tr = &mut t.translation;
+        tr.omega_xy = 0.5728;
+        tr.omega_z = 0.9937;
+        tr.observer_xy = SmdoParams {
+            rho: 5.052,
+            beta: 116.2,
+            tau: 0.004_77,
+        };
+        tr.observer_z = tr.observer_xy;
+        tr.tilt_max = 0.3793;
+        t.attitude_reference = AttitudeReferenceTuning {
+            k_r: 29.71,
+            k_w: 29.18,
+            rate_max: 2.080,
+            accel_max: 9.625,
+            jerk_max: 785.9,
+            rate_feed_forward: true,
+        };
+        let a = &mut t.attitude;
+        a.omega_tilt = 3.974;
+        a.omega_yaw = 1.532;
+        a.observer_tilt = SmdoParams {
+            rho: 7.372,
+            beta: 4.374,
+            tau: 0.002_66,
+        };
+        a.alpha_max = 90.34;
+        t.rotor.omega = 6.575;
+        t.rotor.observer = SmdoParams {
+            rho: 1422.0,
+            beta: 566.7,
+            tau: 0.005_90,
+        };
+        t.position_reference.limits = JerkLimits {
+            k: 2.796,
+            k_v: 6.010,
+            speed: 1.017,
+            accel: 0.9906,
+            jerk: 30.71,
+        };
+        t
+    }
+}
+
+impl Default for Tuning {
+    /// [`Tuning::searched`]: the one tuning every scenario flies.
+    fn default() -> Self {
+        Self::searched()
     }
 }
 
