@@ -5,20 +5,31 @@
 //! - [`LeaderPath`] is the leader's "Tracking" command: the chapter's sinusoid with a smooth
 //!   take-off and speed ramp, or a hold.
 //! - [`placement`] and [`anti_collision`] are the followers' strategies; [`FormationPlan`]
-//!   runs the whole reference graph in one pass per step, with the chapter's staggered starts.
+//!   describes a flight (staggered start, leader reassignment, reconfiguration, joins and
+//!   leaves, the repulsion layer) and [`Formation`] flies it: the whole reference graph in
+//!   one pass per step.
 //!
 //! Everything here is pure: commands are functions of time and of the measured positions
 //! and velocities passed in.
 
+mod assignment;
+mod avoidance;
 mod geometry;
+mod layout;
 mod path;
 mod plan;
 mod smoothstep;
 mod strategy;
 
+#[cfg(test)]
+mod plan_tests;
+
+pub use assignment::least_cost_assignment;
+pub use avoidance::{Avoidance, SpatialGrid};
 pub use geometry::{FormationGeometry, SlotIndex};
+pub use layout::{FrameAlign, Layout, LayoutInputs, Role, blend};
 pub use path::{LeaderPath, SinusoidPath};
-pub use plan::{FormationPlan, Role, StartSchedule};
+pub use plan::{Formation, FormationChange, FormationEvent, FormationPlan, StartSchedule};
 pub use smoothstep::Quintic;
 pub use strategy::{anti_collision, placement};
 

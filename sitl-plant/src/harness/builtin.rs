@@ -6,10 +6,13 @@ use super::scenario::{
 };
 use crate::physics::VehicleParams;
 use autopilot::control::Tuning;
-use autopilot::formation::{FormationGeometry, LeaderPath, SinusoidPath, StartSchedule};
+use autopilot::formation::{
+    Avoidance, FormationChange, FormationEvent, FormationGeometry, FrameAlign, LeaderPath,
+    SinusoidPath, StartSchedule,
+};
 
 /// Names accepted by `x4 sim`, with a line about each.
-pub const BUILTIN: [(&str, &str); 5] = [
+pub const BUILTIN: [(&str, &str); 6] = [
     (
         "hover",
         "one vehicle takes off from the ground to 2 m and holds; 15 s, no wind, no fault",
@@ -27,6 +30,10 @@ pub const BUILTIN: [(&str, &str); 5] = [
         "formation",
         "the `paper` flight with N vehicles (--vehicles N) in the triangular pattern",
     ),
+    (
+        "reconfigure",
+        "the `paper` flight, leader handed to follower 2 at 6 s, spacing 3 → 4 m at 8 s; 15 s",
+    ),
 ];
 
 /// The built-in scenario `name` for `vehicles` vehicles (only `formation` uses the count).
@@ -39,10 +46,13 @@ pub fn builtin(name: &str, vehicles: Option<usize>) -> Option<Scenario> {
         "formation" => {
             let mut s = paper(false);
             s.name = "formation".into();
-            s.description = "the paper flight with N vehicles in the triangular pattern".into();
+            s.description = BUILTIN[4].1.into();
             s.vehicles = vehicles.unwrap_or(3);
+            s.commands =
+                formation_commands(SinusoidPath::default(), Avoidance::default(), Vec::new());
             Some(s)
         }
+        "reconfigure" => Some(reconfigure()),
         _ => None,
     }
 }
@@ -85,6 +95,10 @@ fn hover() -> Scenario {
                 climb_time: 2.0,
             },
             schedule: StartSchedule::default(),
+            events: Vec::new(),
+            transition_time: 3.0,
+            frame: FrameAlign::World,
+            avoidance: Avoidance::off(),
         },
         wind: WindConfig::default(),
         faults: Vec::new(),
@@ -129,11 +143,7 @@ fn paper(with_fault: bool) -> Scenario {
         .into(),
         duration: 10.0,
         vehicles: 3,
-        commands: Commands::Formation {
-            geometry: FormationGeometry::default(),
-            path: LeaderPath::Sinusoid(SinusoidPath::default()),
-            schedule: StartSchedule::default(),
-        },
+        commands: formation_commands(SinusoidPath::default(), Avoidance::off(), Vec::new()),
         wind: chapter_wind(),
         faults: if with_fault {
             vec![FaultConfig {
@@ -149,6 +159,53 @@ fn paper(with_fault: bool) -> Scenario {
         },
         metric_window: [6.0, 10.0],
         ..hover()
+    }
+}
+
+/// The chapter's triangle on `path` with the chapter's staggered start.
+fn formation_commands(
+    path: SinusoidPath,
+    avoidance: Avoidance,
+    events: Vec<FormationEvent>,
+) -> Commands {
+    Commands::Formation {
+        geometry: FormationGeometry::default(),
+        path: LeaderPath::Sinusoid(path),
+        schedule: StartSchedule::default(),
+        events,
+        transition_time: 3.0,
+        frame: FrameAlign::World,
+        avoidance,
+    }
+}
+
+/// Issue 4's reconfiguration: `paper`, then follower 2 leads from 6 s and the spacing
+/// grows to 4 m from 8 s; 15 s long, the repulsion layer on.
+fn reconfigure() -> Scenario {
+    let wider = FormationGeometry {
+        spacing: 4.0,
+        ..FormationGeometry::default()
+    };
+    Scenario {
+        name: "reconfigure".into(),
+        description: BUILTIN[5].1.into(),
+        duration: 15.0,
+        commands: formation_commands(
+            SinusoidPath::default(),
+            Avoidance::default(),
+            vec![
+                FormationEvent {
+                    at: 6.0,
+                    change: FormationChange::Leader { vehicle: 2 },
+                },
+                FormationEvent {
+                    at: 8.0,
+                    change: FormationChange::Geometry { geometry: wider },
+                },
+            ],
+        ),
+        metric_window: [12.0, 15.0],
+        ..paper(true)
     }
 }
 

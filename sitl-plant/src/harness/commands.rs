@@ -1,7 +1,8 @@
 //! Turns a scenario's command program into every vehicle's setpoint at each step.
 
+use super::metrics::neighbour_pairs;
 use super::scenario::{Commands, StepCommand};
-use autopilot::formation::{FormationPlan, LeaderPath, Quintic, Reference, VehicleFix};
+use autopilot::formation::{Formation, FormationPlan, LeaderPath, Quintic, Reference, VehicleFix};
 use nalgebra::Vector3;
 
 /// A vehicle's position command with its heading.
@@ -16,8 +17,8 @@ pub struct Command {
 /// The command generator of a run.
 #[derive(Debug, Clone)]
 pub enum CommandSource {
-    /// A formation plan.
-    Formation(FormationPlan),
+    /// A formation flight.
+    Formation(Box<Formation>),
     /// Take-off, then raw steps about the hover point.
     Steps {
         /// Where the vehicle starts, on the ground.
@@ -40,6 +41,10 @@ impl CommandSource {
                 geometry,
                 path,
                 schedule,
+                events,
+                transition_time,
+                frame,
+                avoidance,
             } => {
                 let origin = match path {
                     LeaderPath::Sinusoid(p) => Vector3::from(p.origin),
@@ -51,8 +56,15 @@ impl CommandSource {
                     path: *path,
                     schedule: *schedule,
                     holds: holds.clone(),
+                    events: events.clone(),
+                    transition_time: *transition_time,
+                    frame: *frame,
+                    avoidance: *avoidance,
                 };
-                (CommandSource::Formation(plan), holds)
+                (
+                    CommandSource::Formation(Box::new(Formation::new(plan))),
+                    holds,
+                )
             }
             Commands::Steps {
                 takeoff_altitude,
@@ -71,17 +83,39 @@ impl CommandSource {
         }
     }
 
-    /// The nominal distance between neighbours, for separation metrics (formations only).
-    pub fn spacing(&self) -> Option<f64> {
+    /// A number that changes whenever the formation is rebuilt, so callers know when to
+    /// ask for [`CommandSource::neighbour_pairs`] again.
+    pub fn layout_version(&self) -> usize {
         match self {
-            CommandSource::Formation(plan) if plan.holds.len() > 1 => Some(plan.geometry.spacing),
-            _ => None,
+            CommandSource::Formation(f) => f.layout_count(),
+            CommandSource::Steps { .. } => 0,
+        }
+    }
+
+    /// The neighbour pairs of the formation as it now stands, by vehicle, with their
+    /// nominal distance (none for a single vehicle or the step program).
+    pub fn neighbour_pairs(&self) -> Vec<(usize, usize, f64)> {
+        match self {
+            CommandSource::Formation(f) => {
+                let layout = f.layout();
+                neighbour_pairs(layout.members.len())
+                    .into_iter()
+                    .map(|(a, b)| {
+                        (
+                            layout.members[a],
+                            layout.members[b],
+                            layout.geometry.spacing,
+                        )
+                    })
+                    .collect()
+            }
+            CommandSource::Steps { .. } => Vec::new(),
         }
     }
 
     /// Every vehicle's command at time `t` from the measured `fixes`.
     pub fn commands(
-        &self,
+        &mut self,
         t: f64,
         fixes: &[VehicleFix],
         scratch: &mut Vec<Reference>,
@@ -89,8 +123,8 @@ impl CommandSource {
     ) {
         out.clear();
         match self {
-            CommandSource::Formation(plan) => {
-                plan.commands(t, fixes, scratch);
+            CommandSource::Formation(formation) => {
+                formation.commands(t, fixes, scratch);
                 out.extend(scratch.iter().map(|&reference| Command {
                     reference,
                     yaw: 0.0,
@@ -102,6 +136,7 @@ impl CommandSource {
                 climb_time,
                 steps,
             } => {
+                let (origin, altitude) = (*origin, *altitude);
                 let q = Quintic::at(t, *climb_time);
                 let mut c = Command {
                     reference: Reference {

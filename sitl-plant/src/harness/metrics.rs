@@ -124,19 +124,15 @@ pub struct MetricsRecorder {
     /// Per-vehicle figures so far.
     pub vehicles: Vec<VehicleMetrics>,
     /// Per-pair figures so far.
-    pub pairs: Vec<PairMetrics>,
+    pairs: Vec<PairMetrics>,
+    /// Indices into `pairs` scored at this step.
+    active: Vec<usize>,
 }
 
 impl MetricsRecorder {
-    /// A recorder for `n` vehicles; pairs at `spacing` (or none when `spacing` is None);
-    /// `faults` gives each faulted vehicle and its fault start.
-    pub fn new(
-        n: usize,
-        window: (f64, f64),
-        dt: f64,
-        spacing: Option<f64>,
-        faults: &[(usize, f64)],
-    ) -> Self {
+    /// A recorder for `n` vehicles; `faults` gives each faulted vehicle and its fault start.
+    /// Neighbour pairs come from [`MetricsRecorder::set_pairs`].
+    pub fn new(n: usize, window: (f64, f64), dt: f64, faults: &[(usize, f64)]) -> Self {
         let vehicles = (0..n)
             .map(|i| VehicleMetrics {
                 vehicle: i,
@@ -147,23 +143,47 @@ impl MetricsRecorder {
                 ..Default::default()
             })
             .collect();
-        let pairs = match spacing {
-            Some(d) => neighbour_pairs(n)
-                .into_iter()
-                .map(|pair| PairMetrics {
-                    pair,
-                    nominal: d,
-                    error: WindowStat::default(),
-                })
-                .collect(),
-            None => Vec::new(),
-        };
         MetricsRecorder {
             window,
             dt,
             vehicles,
-            pairs,
+            pairs: Vec::new(),
+            active: Vec::new(),
         }
+    }
+
+    /// The neighbour pairs scored from now on, each with its nominal distance (they change
+    /// when the formation is rebuilt in flight). A pair scored before keeps its figures.
+    pub fn set_pairs(&mut self, pairs: impl Iterator<Item = (usize, usize, f64)>) {
+        self.active.clear();
+        for (a, b, nominal) in pairs {
+            let pair = (a.min(b), a.max(b));
+            let i = match self
+                .pairs
+                .iter()
+                .position(|p| p.pair == pair && p.nominal == nominal)
+            {
+                Some(i) => i,
+                None => {
+                    self.pairs.push(PairMetrics {
+                        pair,
+                        nominal,
+                        error: WindowStat::default(),
+                    });
+                    self.pairs.len() - 1
+                }
+            };
+            self.active.push(i);
+        }
+    }
+
+    /// The figures of every pair scored during the window, in the order first scored.
+    pub fn scored_pairs(&self) -> Vec<PairMetrics> {
+        self.pairs
+            .iter()
+            .filter(|p| p.error.samples() > 0)
+            .cloned()
+            .collect()
     }
 
     /// Takes one step's samples (one per vehicle, index order) at time `t`.
@@ -191,7 +211,8 @@ impl MetricsRecorder {
             }
         }
         if in_window {
-            for p in &mut self.pairs {
+            for &i in &self.active {
+                let p = &mut self.pairs[i];
                 let d = (samples[p.pair.0].position - samples[p.pair.1].position).norm();
                 p.error.add((d - p.nominal).abs());
             }

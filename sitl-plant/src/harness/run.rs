@@ -145,7 +145,7 @@ pub fn run(
     let dt = scenario.dt;
     let dt_us = TimeUs::from_secs_f64(dt);
     let steps = (scenario.duration / dt).round() as u64;
-    let (source, starts) = CommandSource::new(&scenario.commands, n);
+    let (mut source, starts) = CommandSource::new(&scenario.commands, n);
     let model = AirframeModel::x4();
     let tuning = scenario.controller;
     let mut agents: Vec<Agent> = starts
@@ -165,7 +165,8 @@ pub fn run(
         scenario.metric_window[0],
         scenario.metric_window[1].min(scenario.duration),
     );
-    let mut metrics = MetricsRecorder::new(n, window, dt, source.spacing(), &faults);
+    let mut metrics = MetricsRecorder::new(n, window, dt, &faults);
+    let mut layout_version = usize::MAX;
     let (mut fixes, mut scratch, mut cmds) = (
         Vec::with_capacity(n),
         Vec::<Reference>::with_capacity(n),
@@ -225,6 +226,10 @@ pub fn run(
                 output += clock.now() - before;
             }
         }
+        if source.layout_version() != layout_version {
+            layout_version = source.layout_version();
+            metrics.set_pairs(source.neighbour_pairs().into_iter());
+        }
         metrics.observe(t, &samples);
         if k.is_multiple_of(100) {
             sink.progress(k, steps);
@@ -240,8 +245,8 @@ pub fn run(
         duration: scenario.duration,
         vehicles: n,
         metric_window: [window.0, window.1],
+        separations: metrics.scored_pairs(),
         per_vehicle: metrics.vehicles,
-        separations: metrics.pairs,
         crashes: agents
             .iter()
             .enumerate()

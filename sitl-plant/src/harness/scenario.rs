@@ -6,7 +6,9 @@
 
 use crate::physics::{Fault, FaultKind, GustPulse, VehicleParams, WindCoupling};
 use autopilot::control::Tuning;
-use autopilot::formation::{FormationGeometry, LeaderPath, StartSchedule};
+use autopilot::formation::{
+    Avoidance, FormationEvent, FormationGeometry, FrameAlign, LeaderPath, StartSchedule,
+};
 use autopilot::hal::TimeUs;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -57,6 +59,9 @@ fn default_dt() -> f64 {
 fn one() -> usize {
     1
 }
+fn default_transition() -> f64 {
+    3.0
+}
 fn default_window() -> [f64; 2] {
     [0.0, f64::MAX]
 }
@@ -75,6 +80,18 @@ pub enum Commands {
         /// Staggered start of the followers.
         #[serde(default)]
         schedule: StartSchedule,
+        /// Changes in flight (new leader, new shape, joins, leaves), in time order.
+        #[serde(default, rename = "event")]
+        events: Vec<FormationEvent>,
+        /// Shortest duration of the smooth transition after each change, s.
+        #[serde(default = "default_transition")]
+        transition_time: f64,
+        /// Orientation of the slots.
+        #[serde(default)]
+        frame: FrameAlign,
+        /// The collision-avoidance layer (on unless the file turns it off).
+        #[serde(default)]
+        avoidance: Avoidance,
     },
     /// One vehicle: take off, then raw position and yaw steps.
     Steps {
@@ -399,8 +416,47 @@ impl Scenario {
             }
         }
         match &self.commands {
-            Commands::Formation { geometry, .. } => {
-                geometry.validate().map_err(|m| bad("geometry", m))?
+            Commands::Formation {
+                geometry,
+                events,
+                transition_time,
+                ..
+            } => {
+                geometry.validate().map_err(|m| bad("geometry", m))?;
+                if !positive(*transition_time) {
+                    return Err(bad(
+                        "transition_time",
+                        format!("must be positive, got {transition_time}"),
+                    ));
+                }
+                let mut last = f64::NEG_INFINITY;
+                for e in events {
+                    if !e.at.is_finite() || e.at < last {
+                        return Err(bad(
+                            "at",
+                            format!("events need finite times in order, got {}", e.at),
+                        ));
+                    }
+                    last = e.at;
+                    use autopilot::formation::FormationChange::*;
+                    match e.change {
+                        Leader { vehicle } | Join { vehicle } | Leave { vehicle }
+                            if vehicle >= self.vehicles =>
+                        {
+                            return Err(bad(
+                                "vehicle",
+                                format!(
+                                    "event names vehicle {vehicle} but the scenario has {}",
+                                    self.vehicles
+                                ),
+                            ));
+                        }
+                        Geometry { geometry } => {
+                            geometry.validate().map_err(|m| bad("geometry", m))?
+                        }
+                        _ => {}
+                    }
+                }
             }
             Commands::Steps {
                 takeoff_altitude,

@@ -1,0 +1,147 @@
+//! Who flies which slot, and the formation commands of one layout.
+
+use super::{
+    FormationGeometry, LeaderPath, Quintic, Reference, SlotIndex, StartSchedule, VehicleFix,
+    anti_collision, placement,
+};
+use nalgebra::{Rotation3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// How slot offsets are oriented.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrameAlign {
+    /// Offsets in the world frame (the chapter's: the triangle points north).
+    #[default]
+    World,
+    /// Offsets turned with the leader's commanded horizontal heading, so the triangle
+    /// points along the track (held while the leader is slower than 0.3 m/s).
+    PathTangent,
+}
+
+/// Which strategy a slot flies (the chapter's three).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Role {
+    /// The leader: follows the path.
+    Tracking,
+    /// Slot relative to the leader only (the right-hand edge of the triangle).
+    Placement,
+    /// Slot from the lateral neighbour and the vehicle ahead.
+    AntiCollision,
+}
+
+impl Role {
+    /// The strategy of slot number `slot` (slots numbered row by row, right to left).
+    pub fn of_slot(slot: usize) -> Role {
+        let s = SlotIndex::of_vehicle(slot);
+        match (s.row, s.col) {
+            (0, _) => Role::Tracking,
+            (_, 0) => Role::Placement,
+            _ => Role::AntiCollision,
+        }
+    }
+}
+
+/// A formation as flown at one time: its shape and the vehicle in each slot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// The slot lattice.
+    pub geometry: FormationGeometry,
+    /// `members[slot]` is the vehicle flying that slot; slot 0 is the leader.
+    pub members: Vec<usize>,
+}
+
+/// Everything a layout's commands depend on besides the layout itself.
+pub struct LayoutInputs<'a> {
+    /// Time since the start, s.
+    pub t: f64,
+    /// Measured fixes of every vehicle, by vehicle index.
+    pub fixes: &'a [VehicleFix],
+    /// The leader's path.
+    pub path: &'a LeaderPath,
+    /// The initial staggered start.
+    pub schedule: &'a StartSchedule,
+    /// Where each vehicle waited before it first joined.
+    pub holds: &'a [Vector3<f64>],
+    /// Heading of the formation frame, rad (0 for world-aligned).
+    pub heading: f64,
+}
+
+impl Layout {
+    /// Writes the command of every member into `out[vehicle]` (others are left alone).
+    ///
+    /// Slots are visited in order, so each Anti-Collision vehicle uses the measured
+    /// positions of vehicles whose commands came before it: a DAG, one pass.
+    pub fn commands(&self, inp: &LayoutInputs, out: &mut [Reference]) {
+        let Some(&leader_vehicle) = self.members.first() else {
+            return;
+        };
+        let leader_cmd = inp.path.sample(inp.t);
+        let leader = &inp.fixes[leader_vehicle];
+        let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), inp.heading);
+        let offset = |slot: SlotIndex| turn * self.geometry.slot_offset(slot);
+        for (slot_no, &v) in self.members.iter().enumerate() {
+            let slot = SlotIndex::of_vehicle(slot_no);
+            let (slot_ref, wait, entry) = match Role::of_slot(slot_no) {
+                Role::Tracking => {
+                    out[v] = leader_cmd;
+                    continue;
+                }
+                Role::Placement => (
+                    placement(leader, leader_cmd.acceleration, offset(slot)),
+                    inp.schedule.placement_hold,
+                    inp.schedule.placement_blend,
+                ),
+                Role::AntiCollision => {
+                    let front = self.members[SlotIndex {
+                        row: slot.row - 1,
+                        col: slot.col - 1,
+                    }
+                    .vehicle()];
+                    let lateral = self.members[SlotIndex {
+                        row: slot.row,
+                        col: slot.col - 1,
+                    }
+                    .vehicle()];
+                    (
+                        anti_collision(
+                            &inp.fixes[front],
+                            &inp.fixes[lateral],
+                            turn * self.geometry.left_step(),
+                            self.geometry.spacing,
+                            leader,
+                            leader_cmd.acceleration,
+                        ),
+                        inp.schedule.anti_collision_hold,
+                        inp.schedule.anti_collision_blend,
+                    )
+                }
+            };
+            out[v] = blend(
+                &Reference::hold(inp.holds[v]),
+                &slot_ref,
+                Quintic::at(inp.t - wait, entry),
+            );
+        }
+    }
+}
+
+/// Convex blend from reference `a` into reference `b` as `s` goes from 0 to 1, with exact
+/// derivatives: p = (1−s)·a + s·b.
+///
+/// A convex blend never commands a point outside the segment between the two, so a
+/// follower waiting on the ground is never driven below it while the leader climbs
+/// (recipe §6, P7).
+pub fn blend(a: &Reference, b: &Reference, s: Quintic) -> Reference {
+    let gap = b.position - a.position;
+    let dgap = b.velocity - a.velocity;
+    Reference {
+        position: a.position + s.value * gap,
+        velocity: a.velocity + s.value * dgap + s.rate * gap,
+        acceleration: a.acceleration
+            + s.value * (b.acceleration - a.acceleration)
+            + 2.0 * s.rate * dgap
+            + s.accel * gap,
+    }
+}
