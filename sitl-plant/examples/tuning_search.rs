@@ -7,7 +7,8 @@
 //! (a seeded ChaCha stream, so the same arguments give the same search), scores the batch in
 //! parallel and keeps the best. Every sample is printed, so nothing is hand-picked. The score is
 //! 100 per failed robustness case plus hinge penalties that start 10 % inside each threshold of
-//! the issue (see `score`). The winner is printed as JSON for `Tuning`.
+//! the issue (see `score`); the robustness part is a fixed 22-case subset of the matrix
+//! (its corners, the light anisotropic cases, three Dryden seeds) with typical sensor noise. The winner is printed as JSON for `Tuning`.
 #[path = "../tests/closed_loop_support.rs"]
 mod support;
 
@@ -163,6 +164,15 @@ fn score(t: &Tuning, pid_peak: f64) -> (f64, String) {
     for hover in [true, false] {
         for (m, i) in [(0.8, 0.8), (0.8, 1.2), (1.2, 0.8), (1.2, 1.2)] {
             cases.push(robust_case(hover, m, [i; 3], None));
+        }
+        // anisotropic light-airframe cases: the hardest corner of the matrix
+        for i in [
+            [1.0, 1.0, 1.2],
+            [1.2, 0.8, 1.0],
+            [0.8, 1.2, 1.0],
+            [1.2, 1.2, 0.8],
+        ] {
+            cases.push(robust_case(hover, 0.8, i, None));
         }
         for seed in 0..3 {
             cases.push(robust_case(hover, 1.0, [1.0; 3], Some(seed)));

@@ -185,3 +185,37 @@ fn print_light_mass() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn print_matched_pid() {
+    let mut t = Tuning::default();
+    t.pid = autopilot::control::PidTuning::bandwidth_matched(
+        t.translation.omega_xy,
+        t.translation.omega_z,
+        t.attitude.omega_tilt,
+        t.attitude.omega_yaw,
+    );
+    let log = fly(ControllerKind::Pid, &t, &Scenario::new(15.0, takeoff));
+    println!(
+        "matched PID hover: err last5 {:.2e} m, max tilt {:.1}°",
+        max_over(&log, 10.0, 15.0, error),
+        max_over(&log, 0.0, 15.0, |s| s.tilt).to_degrees()
+    );
+    let log = fly(ControllerKind::Pid, &t, &Scenario::new(25.0, steps));
+    for (i, t0) in STEP_TIMES[..3].iter().enumerate() {
+        let size = if i == 2 { -1.0 } else { 1.0 };
+        let (ts, os) = step_response(&log, i, *t0, t0 + 5.0, size);
+        println!(
+            "matched PID step axis {i}: settle {ts:.2} s, overshoot {:.1} %",
+            os * 100.0
+        );
+    }
+    println!(
+        "matched PID yaw: final {:.1}°, loss {:.3} m",
+        log.last().unwrap().yaw.to_degrees(),
+        max_over(&log, 20.0, 25.0, error)
+    );
+    let (p, tilt, _) = gust_peak(ControllerKind::Pid, &t);
+    println!("matched PID gust peak {p:.4} m, max tilt {tilt:.1}°");
+}

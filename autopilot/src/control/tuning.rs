@@ -143,52 +143,54 @@ impl Tuning {
         }
     }
 
-    /// The search's tuning (`examples/tuning_search.rs`, seed 1, 40 rounds of 8 from
-    /// [`Tuning::recipe_round2`]), rounded to four significant digits. Compared with round 2 it has
-    /// a faster, stiffer thrust-direction reference (k_r 29.7 s⁻¹, J 786 rad/s³), a slower
-    /// horizontal translation loop with a faster observer, a slow attitude observer (β 4.4 s⁻¹)
-    /// and an even slower rotor loop (ω 6.6 rad/s): the observers do most of the work.
+    /// The search's tuning (`examples/tuning_search.rs`: seed 1, 40 rounds of 8 from
+    /// [`Tuning::recipe_round2`], then seed 3, 15 rounds of 8 from that with the light
+    /// anisotropic cases in the score), rounded to four significant digits. Compared with round 2
+    /// it has a faster, stiffer thrust-direction reference (k_r 24.8, k_w 41.8 s⁻¹, J 786 rad/s³),
+    /// a slower horizontal translation loop with a faster observer (β 133 s⁻¹, τ 4.2 ms), a slow
+    /// attitude observer (β 2.3 s⁻¹) and an even slower rotor loop (ω 7.2 rad/s): the observers
+    /// do most of the work. Extreme, like the recipe's; see the closing note of issue 3.
     pub fn searched() -> Self {
         let mut t = Self::recipe_round2();
         let tr = &mut t.translation;
         tr.omega_xy = 0.5728;
-        tr.omega_z = 0.9937;
+        tr.omega_z = 1.351;
         tr.observer_xy = SmdoParams {
-            rho: 5.052,
-            beta: 116.2,
-            tau: 0.004_77,
+            rho: 6.067,
+            beta: 133.3,
+            tau: 0.004_17,
         };
         tr.observer_z = tr.observer_xy;
         tr.tilt_max = 0.3793;
         t.attitude_reference = AttitudeReferenceTuning {
-            k_r: 29.71,
-            k_w: 29.18,
-            rate_max: 2.080,
-            accel_max: 9.625,
+            k_r: 24.84,
+            k_w: 41.80,
+            rate_max: 1.931,
+            accel_max: 11.59,
             jerk_max: 785.9,
             rate_feed_forward: true,
         };
         let a = &mut t.attitude;
-        a.omega_tilt = 3.974;
-        a.omega_yaw = 1.532;
+        a.omega_tilt = 3.148;
+        a.omega_yaw = 1.917;
         a.observer_tilt = SmdoParams {
-            rho: 7.372,
-            beta: 4.374,
-            tau: 0.002_66,
+            rho: 10.30,
+            beta: 2.275,
+            tau: 0.002_09,
         };
-        a.alpha_max = 90.34;
-        t.rotor.omega = 6.575;
+        a.alpha_max = 71.52;
+        t.rotor.omega = 7.207;
         t.rotor.observer = SmdoParams {
-            rho: 1422.0,
-            beta: 566.7,
-            tau: 0.005_90,
+            rho: 1594.0,
+            beta: 201.9,
+            tau: 0.009_52,
         };
         t.position_reference.limits = JerkLimits {
-            k: 2.796,
-            k_v: 6.010,
+            k: 2.951,
+            k_v: 5.827,
             speed: 1.017,
-            accel: 0.9906,
-            jerk: 30.71,
+            accel: 1.107,
+            jerk: 32.06,
         };
         t
     }
