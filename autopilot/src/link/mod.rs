@@ -1,3 +1,18 @@
 //! The MAVLink link (DESIGN.md layer 5): per vehicle two UDP endpoints speaking PX4's dialect,
 //! translating messages to and from the plain commands and telemetry of [`crate::vehicle`].
 //! The only async code of the crate, behind the default-on `link` feature.
+
+mod answers;
+pub mod commands;
+pub mod endpoint;
+pub mod frames;
+pub mod host;
+pub mod inbound;
+pub mod outbound;
+pub mod peers;
+pub mod ports;
+pub mod rates;
+pub mod serve;
+pub mod setpoints;
+pub mod tlog;
+mod transfer;

@@ -1,0 +1,296 @@
+//! One link of one vehicle: a bound UDP socket, its peers, its streams and its mission
+//! transfers. Datagrams are decoded one by one (MAVLink 1 or 2, malformed bytes skipped),
+//! requests go to the host without waiting, replies go to the asker, telemetry to all.
+
+use super::frames::{command_ack, command_header, encode};
+use super::host::{Outgoing, ReplyTo, Request, VehicleLink};
+use super::inbound::{Inbound, ReplyKind, translate};
+use super::outbound::AUTOPILOT_COMPONENT;
+use super::peers::PeerTable;
+use super::rates::{LinkKind, Streams};
+use super::tlog::Tlog;
+use super::transfer::Transfers;
+use crate::vehicle::{TangentPlane, Telemetry, VehicleCommand};
+use mavlink::dialects::common::MavMessage;
+use mavlink::{MavlinkReader, Message};
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use tokio::net::UdpSocket;
+use tokio::sync::{broadcast, watch};
+
+/// How often streams are checked (the fastest default stream is 100 Hz).
+const TICK: Duration = Duration::from_millis(2);
+
+/// What one endpoint needs to know.
+#[derive(Debug, Clone)]
+pub struct EndpointConfig {
+    /// Vehicle index.
+    pub index: usize,
+    /// API or GCS.
+    pub kind: LinkKind,
+    /// Where telemetry is pushed without waiting to be asked.
+    pub push: SocketAddr,
+    /// Geodetic origin.
+    pub plane: TangentPlane,
+}
+
+/// The state of one running link.
+pub(super) struct Endpoint {
+    pub(super) cfg: EndpointConfig,
+    pub(super) sock: UdpSocket,
+    pub(super) peers: PeerTable,
+    pub(super) streams: Streams,
+    pub(super) seq: u8,
+    pub(super) text_id: u16,
+    pub(super) transfers: Transfers,
+    pub(super) tlog: Option<Tlog>,
+    pub(super) epoch: Instant,
+    pub(super) last_notice: Option<Instant>,
+    pub(super) requests: tokio::sync::mpsc::Sender<Request>,
+    pub(super) telemetry: watch::Receiver<Telemetry>,
+}
+
+/// Runs one link until `shutdown` turns true. `sock` is bound already.
+pub async fn run(
+    cfg: EndpointConfig,
+    sock: UdpSocket,
+    link: VehicleLink,
+    tlog: Option<Tlog>,
+    mut shutdown: watch::Receiver<bool>,
+) {
+    let mut outbox = link.outbox.subscribe();
+    let mut ep = Endpoint {
+        peers: PeerTable::new(cfg.push),
+        streams: Streams::new(cfg.kind),
+        seq: 0,
+        text_id: 0,
+        transfers: Transfers::default(),
+        tlog,
+        epoch: Instant::now(),
+        last_notice: None,
+        requests: link.requests,
+        telemetry: link.telemetry,
+        sock,
+        cfg,
+    };
+    let mut buf = vec![0u8; 65_536];
+    let mut tick = tokio::time::interval(TICK);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut due = Vec::new();
+    loop {
+        tokio::select! {
+            r = ep.sock.recv_from(&mut buf) => {
+                if let Ok((n, from)) = r {
+                    ep.datagram(&buf[..n], from).await;
+                }
+            }
+            _ = tick.tick() => ep.tick(&mut due).await,
+            out = outbox.recv() => match out {
+                Ok(o) => ep.outgoing(&o).await,
+                Err(broadcast::error::RecvError::Lagged(_)) => {}
+                Err(broadcast::error::RecvError::Closed) => break,
+            },
+            _ = shutdown.changed() => break,
+        }
+    }
+    if let Some(t) = ep.tlog.as_mut() {
+        t.flush();
+    }
+}
+
+impl Endpoint {
+    pub(super) fn now_us(&self) -> u64 {
+        self.epoch.elapsed().as_micros() as u64
+    }
+
+    pub(super) fn tel(&self) -> Telemetry {
+        *self.telemetry.borrow()
+    }
+
+    /// Encodes `msg` from this vehicle's autopilot component.
+    pub(super) fn frame(&mut self, msg: &MavMessage) -> Vec<u8> {
+        let sys = self.tel().system_id;
+        self.seq = self.seq.wrapping_add(1);
+        encode(sys, AUTOPILOT_COMPONENT, self.seq, msg)
+    }
+
+    /// Sends `msg` to `to`.
+    pub(super) async fn send_to(&mut self, msg: &MavMessage, to: SocketAddr) {
+        let f = self.frame(msg);
+        self.raw_to(&f, to).await;
+    }
+
+    pub(super) async fn raw_to(&mut self, f: &[u8], to: SocketAddr) {
+        if let Some(t) = self.tlog.as_mut() {
+            t.write(f);
+        }
+        let _ = self.sock.send_to(f, to).await;
+    }
+
+    /// Sends `msg` to every peer.
+    pub(super) async fn broadcast(&mut self, msg: &MavMessage) {
+        let f = self.frame(msg);
+        if let Some(t) = self.tlog.as_mut() {
+            t.write(&f);
+        }
+        let targets: Vec<SocketAddr> = self.peers.targets().collect();
+        for to in targets {
+            let _ = self.sock.send_to(&f, to).await;
+        }
+    }
+
+    async fn datagram(&mut self, data: &[u8], from: SocketAddr) {
+        if let Some(t) = self.tlog.as_mut() {
+            t.write(data);
+        }
+        let mut reader = MavlinkReader::new(data);
+        // a datagram holds a handful of frames at most; the bound guards against a decoder
+        // that would keep returning without consuming
+        for _ in 0..64 {
+            let Ok(raw) = reader.read_any_raw_message::<MavMessage>() else {
+                break;
+            };
+            let own = self.tel().system_id;
+            let (sys, comp) = (raw.system_id(), raw.component_id());
+            let Ok(sys) = u8::try_from(sys) else { continue };
+            if sys == own && comp == AUTOPILOT_COMPONENT {
+                continue; // our own telemetry reflected back
+            }
+            self.peers.heard(from, sys, Instant::now());
+            match MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) {
+                Ok(msg) => self.message(msg, from, sys, comp).await,
+                Err(_) => {
+                    // a COMMAND_* whose id the dialect does not know: answer UNSUPPORTED
+                    if let Some((cmd, ts, tc)) = command_header(raw.message_id(), raw.payload())
+                        && (ts == 0 || ts == own)
+                        && (tc == 0 || tc == AUTOPILOT_COMPONENT)
+                    {
+                        self.seq = self.seq.wrapping_add(1);
+                        let f = command_ack(own, self.seq, cmd, 3, (sys, comp));
+                        self.raw_to(&f, from).await;
+                        let why = format!("Command {cmd} is not supported");
+                        self.text_to(crate::vehicle::Severity::Error, &why, from)
+                            .await;
+                    }
+                }
+            }
+        }
+    }
+
+    async fn message(&mut self, msg: MavMessage, from: SocketAddr, sys: u8, comp: u8) {
+        let own = self.tel().system_id;
+        if msg.target_system_id().is_some_and(|t| t != 0 && t != own) {
+            return; // for another vehicle (MAVSDK sends every command to every remote)
+        }
+        if msg
+            .target_component_id()
+            .is_some_and(|c| c != 0 && c != AUTOPILOT_COMPONENT)
+        {
+            return; // for another component of this system
+        }
+        let t = self.tel();
+        let inbound = translate(&msg, &t, &self.cfg.plane);
+        let reply = |kind| ReplyTo {
+            link: self.cfg.kind,
+            peer: from,
+            system: sys,
+            component: comp,
+            kind,
+        };
+        match inbound {
+            Inbound::Ignore => {}
+            Inbound::Vehicle(command, kind) => self.request(command, reply(kind)).await,
+            Inbound::Link(c) => self.link_command(c, reply(ReplyKind::Silent)).await,
+            Inbound::MissionCount {
+                count,
+                mission_type,
+            } => {
+                self.mission_count(
+                    count,
+                    mission_type,
+                    reply(ReplyKind::MissionAck(mission_type)),
+                )
+                .await
+            }
+            Inbound::MissionItem {
+                seq,
+                item,
+                mission_type,
+            } => {
+                self.mission_item(
+                    seq,
+                    item,
+                    mission_type,
+                    reply(ReplyKind::MissionAck(mission_type)),
+                )
+                .await
+            }
+            Inbound::MissionRequest {
+                seq,
+                int,
+                mission_type,
+            } => {
+                self.mission_request(seq, int, mission_type, reply(ReplyKind::Silent))
+                    .await
+            }
+            Inbound::MissionAck => self.transfers.download_done(from),
+            Inbound::Notice(why) => {
+                let now = Instant::now();
+                if self
+                    .last_notice
+                    .is_none_or(|t| now - t > Duration::from_secs(1))
+                {
+                    self.last_notice = Some(now);
+                    self.text_to(crate::vehicle::Severity::Warning, &why, from)
+                        .await;
+                }
+            }
+        }
+    }
+
+    /// Hands `command` to the host without waiting; a full queue answers "busy".
+    pub(super) async fn request(&mut self, command: VehicleCommand, reply: ReplyTo) {
+        let req = Request {
+            vehicle: self.cfg.index,
+            command,
+            reply,
+        };
+        if self.requests.try_send(req).is_err()
+            && let ReplyKind::CommandAck(cmd) = reply.kind
+        {
+            let own = self.tel().system_id;
+            self.seq = self.seq.wrapping_add(1);
+            let f = command_ack(own, self.seq, cmd, 1, (reply.system, reply.component));
+            self.raw_to(&f, reply.peer).await;
+        }
+    }
+
+    async fn tick(&mut self, due: &mut Vec<u32>) {
+        let now = self.now_us();
+        self.peers.expire(Instant::now());
+        self.streams.due(now, due);
+        let t = self.tel();
+        let unix = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_micros() as u64);
+        let ids: Vec<u32> = due.clone();
+        for id in ids {
+            if let Some(m) = super::outbound::stream(id, &t, &self.cfg.plane, unix) {
+                self.broadcast(&m).await;
+            }
+        }
+        self.transfer_timeouts().await;
+        if let Some(tl) = self.tlog.as_mut() {
+            tl.maybe_flush();
+        }
+    }
+
+    async fn outgoing(&mut self, o: &Arc<Outgoing>) {
+        match o.as_ref() {
+            Outgoing::Reply(to, resp) if to.link == self.cfg.kind => self.answer(to, resp).await,
+            Outgoing::Reply(..) => {}
+            Outgoing::Event(e) => self.event(e).await,
+        }
+    }
+}

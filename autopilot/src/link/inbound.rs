@@ -1,0 +1,217 @@
+//! Incoming MAVLink as plain requests: what the vehicle must do, or what the link answers by
+//! itself (rates, requested messages, pings, mission transfer steps). Pure: no socket, so
+//! every mapping is unit-tested.
+//!
+//! MISSION_ITEM, MISSION_REQUEST, MISSION_SET_CURRENT, PING and REQUEST_DATA_STREAM are
+//! deprecated upstream, but pymavlink's mavwp and many scripts still send them (notes §5,
+//! §7.3): they are accepted.
+#![allow(deprecated)]
+
+use super::commands::{LinkCommand, translate_command};
+use super::setpoints::{global_setpoint, local_setpoint};
+use crate::vehicle::{MissionItem, ParamQuery, TangentPlane, Telemetry, VehicleCommand};
+use mav::MavMessage;
+use mavlink::dialects::common as mav;
+
+/// What the link does with a vehicle's response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReplyKind {
+    /// COMMAND_ACK for this command id.
+    CommandAck(u16),
+    /// PARAM_VALUE(s) or PARAM_ERROR.
+    ParamRead,
+    /// PARAM_ERROR on failure (success is echoed by the broadcast PARAM_VALUE).
+    ParamSet,
+    /// MISSION_ACK of this mission type.
+    MissionAck(u8),
+    /// MISSION_COUNT and a download snapshot.
+    MissionList,
+    /// MISSION_CURRENT with this item right away on success.
+    MissionCurrent(u16),
+    /// Nothing on success; STATUSTEXT (from the vehicle) on refusal.
+    Silent,
+}
+
+/// One incoming message, translated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Inbound {
+    /// Nothing to do (heartbeats, messages for another system, our own echoes).
+    Ignore,
+    /// For the vehicle, with how to answer.
+    Vehicle(VehicleCommand, ReplyKind),
+    /// Answered by the link itself.
+    Link(LinkCommand),
+    /// A mission upload starts: `count` items of `mission_type`.
+    MissionCount {
+        /// Items to come.
+        count: u16,
+        /// MAV_MISSION_TYPE.
+        mission_type: u8,
+    },
+    /// One uploaded item.
+    MissionItem {
+        /// Sequence number.
+        seq: u16,
+        /// The item (INT form).
+        item: MissionItem,
+        /// MAV_MISSION_TYPE.
+        mission_type: u8,
+    },
+    /// The downloader asks for item `seq` (`int`: as MISSION_ITEM_INT).
+    MissionRequest {
+        /// Sequence number.
+        seq: u16,
+        /// Answer with MISSION_ITEM_INT (else MISSION_ITEM).
+        int: bool,
+        /// MAV_MISSION_TYPE.
+        mission_type: u8,
+    },
+    /// The downloader is done (or the uploader gave up).
+    MissionAck,
+    /// A message the vehicle cannot act on: say why (STATUSTEXT), at most once in a while.
+    Notice(String),
+}
+
+fn name16(id: &[u8]) -> String {
+    let end = id.iter().position(|&b| b == 0).unwrap_or(id.len());
+    String::from_utf8_lossy(&id[..end]).into_owned()
+}
+
+/// Degrees of a MISSION_ITEM coordinate to the INT form's integer (1e7 for global frames,
+/// 1e4 m for the local one), saturating on nonsense.
+fn to_int(v: f32, frame: u8) -> i32 {
+    let scale = if frame == 1 { 1e4 } else { 1e7 };
+    let x = f64::from(v) * scale;
+    if x.is_finite() {
+        x.round().clamp(i32::MIN as f64, i32::MAX as f64) as i32
+    } else {
+        0
+    }
+}
+
+/// The INT form's integer back to MISSION_ITEM's float.
+pub fn from_int(v: i32, frame: u8) -> f32 {
+    let scale = if frame == 1 { 1e-4 } else { 1e-7 };
+    (f64::from(v) * scale) as f32
+}
+
+/// Translates `msg` for a vehicle whose latest state is `t` (local-frame setpoints and
+/// relative altitudes need it).
+pub fn translate(msg: &MavMessage, t: &Telemetry, plane: &TangentPlane) -> Inbound {
+    use MavMessage as M;
+    match msg {
+        M::COMMAND_LONG(c) => translate_command(&c.into(), t, plane),
+        M::COMMAND_INT(c) => translate_command(&c.into(), t, plane),
+        M::SET_POSITION_TARGET_LOCAL_NED(s) => match local_setpoint(s, t) {
+            Ok(sp) => Inbound::Vehicle(VehicleCommand::Setpoint(sp), ReplyKind::Silent),
+            Err(why) => Inbound::Notice(why),
+        },
+        M::SET_POSITION_TARGET_GLOBAL_INT(s) => match global_setpoint(s, t, plane) {
+            Ok(sp) => Inbound::Vehicle(VehicleCommand::Setpoint(sp), ReplyKind::Silent),
+            Err(why) => Inbound::Notice(why),
+        },
+        M::SET_ATTITUDE_TARGET(_) => Inbound::Notice(
+            "Attitude setpoints are not supported: send SET_POSITION_TARGET_LOCAL_NED".into(),
+        ),
+        M::PARAM_REQUEST_READ(p) => {
+            let q = if p.param_index >= 0 {
+                ParamQuery::Index(p.param_index as u16)
+            } else {
+                ParamQuery::Name(name16(&p.param_id[..]))
+            };
+            Inbound::Vehicle(VehicleCommand::ReadParams(q), ReplyKind::ParamRead)
+        }
+        M::PARAM_REQUEST_LIST(_) => Inbound::Vehicle(
+            VehicleCommand::ReadParams(ParamQuery::All),
+            ReplyKind::ParamRead,
+        ),
+        M::PARAM_SET(p) => Inbound::Vehicle(
+            VehicleCommand::SetParam {
+                name: name16(&p.param_id[..]),
+                mav_type: p.param_type as u8,
+                raw: p.param_value,
+            },
+            ReplyKind::ParamSet,
+        ),
+        M::MISSION_COUNT(m) => Inbound::MissionCount {
+            count: m.count,
+            mission_type: m.mission_type as u8,
+        },
+        M::MISSION_ITEM_INT(m) => Inbound::MissionItem {
+            seq: m.seq,
+            item: MissionItem {
+                frame: m.frame as u8,
+                command: m.command as u32 as u16,
+                autocontinue: m.autocontinue != 0,
+                params: [m.param1, m.param2, m.param3, m.param4],
+                x: m.x,
+                y: m.y,
+                z: m.z,
+            },
+            mission_type: m.mission_type as u8,
+        },
+        M::MISSION_ITEM(m) => {
+            let frame = m.frame as u8;
+            Inbound::MissionItem {
+                seq: m.seq,
+                item: MissionItem {
+                    frame,
+                    command: m.command as u32 as u16,
+                    autocontinue: m.autocontinue != 0,
+                    params: [m.param1, m.param2, m.param3, m.param4],
+                    x: to_int(m.x, frame),
+                    y: to_int(m.y, frame),
+                    z: m.z,
+                },
+                mission_type: m.mission_type as u8,
+            }
+        }
+        M::MISSION_REQUEST_INT(m) => Inbound::MissionRequest {
+            seq: m.seq,
+            int: true,
+            mission_type: m.mission_type as u8,
+        },
+        M::MISSION_REQUEST(m) => Inbound::MissionRequest {
+            seq: m.seq,
+            int: false,
+            mission_type: m.mission_type as u8,
+        },
+        // geofence and rally points are not stored: their lists are empty, clearing them is a no-op
+        M::MISSION_REQUEST_LIST(m) if m.mission_type as u8 != 0 => {
+            Inbound::Link(LinkCommand::EmptyList {
+                mission_type: m.mission_type as u8,
+            })
+        }
+        M::MISSION_REQUEST_LIST(_) => {
+            Inbound::Vehicle(VehicleCommand::ReadMission, ReplyKind::MissionList)
+        }
+        M::MISSION_ACK(_) => Inbound::MissionAck,
+        M::MISSION_CLEAR_ALL(m) if m.mission_type as u8 != 0 => {
+            Inbound::Link(LinkCommand::MissionAck {
+                mission_type: m.mission_type as u8,
+            })
+        }
+        M::MISSION_CLEAR_ALL(_) => {
+            Inbound::Vehicle(VehicleCommand::ClearMission, ReplyKind::MissionAck(0))
+        }
+        M::MISSION_SET_CURRENT(m) => Inbound::Vehicle(
+            VehicleCommand::SetMissionCurrent(m.seq),
+            ReplyKind::MissionCurrent(m.seq),
+        ),
+        M::PING(p) if p.target_system == 0 => Inbound::Link(LinkCommand::Ping {
+            time_usec: p.time_usec,
+            seq: p.seq,
+        }),
+        M::TIMESYNC(s) if s.tc1 == 0 => Inbound::Link(LinkCommand::Timesync { ts1: s.ts1 }),
+        M::REQUEST_DATA_STREAM(r) => Inbound::Link(LinkCommand::DataStream {
+            stream: r.req_stream_id as u8,
+            hz: r.req_message_rate,
+            start: r.start_stop != 0,
+        }),
+        _ => Inbound::Ignore,
+    }
+}
+
+#[cfg(test)]
+#[path = "inbound_tests.rs"]
+mod tests;

@@ -1,0 +1,187 @@
+//! The translation of incoming messages, without sockets.
+
+// MISSION_ITEM, MISSION_REQUEST, PING and REQUEST_DATA_STREAM are deprecated upstream, but
+// pymavlink's mavwp and many scripts still send them (notes §5, §7.3): accept them.
+#![allow(deprecated)]
+
+use super::*;
+use crate::hal::TimeUs;
+use crate::link::commands::LinkCommand;
+use crate::vehicle::{FlightMode, LandedState, MissionProgress, OffboardSetpoint};
+use nalgebra::{UnitQuaternion, Vector3};
+
+fn tel() -> Telemetry {
+    Telemetry {
+        time: TimeUs(0),
+        system_id: 1,
+        armed: false,
+        mode: FlightMode::Hold,
+        landed: LandedState::OnGround,
+        failsafe: false,
+        position: Vector3::new(10.0, 0.0, -2.0),
+        velocity: Vector3::zeros(),
+        attitude: UnitQuaternion::identity(),
+        gyro: Vector3::zeros(),
+        accel: Vector3::zeros(),
+        rotor_speed: [0.0; 4],
+        home: Vector3::new(10.0, 0.0, 0.0),
+        local_origin: Vector3::new(10.0, 0.0, 0.0),
+        target: None,
+        mission: MissionProgress::default(),
+        battery: 1.0,
+        throttle: 0.0,
+    }
+}
+
+fn long(command: mav::MavCmd, p: [f32; 7]) -> MavMessage {
+    MavMessage::COMMAND_LONG(mav::COMMAND_LONG_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        param5: p[4],
+        param6: p[5],
+        param7: p[6],
+        command,
+        target_system: 1,
+        target_component: 1,
+        confirmation: 0,
+    })
+}
+
+#[test]
+fn commands_map_to_vehicle_commands_or_link_answers() {
+    let plane = TangentPlane::default();
+    let nan = f32::NAN;
+    let arm = long(
+        mav::MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+        [1.0, nan, nan, nan, nan, nan, nan],
+    );
+    assert_eq!(
+        translate(&arm, &tel(), &plane),
+        Inbound::Vehicle(
+            VehicleCommand::Arm {
+                arm: true,
+                force: false
+            },
+            ReplyKind::CommandAck(400)
+        )
+    );
+    let mode = long(
+        mav::MavCmd::MAV_CMD_DO_SET_MODE,
+        [29.0, 6.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    assert_eq!(
+        translate(&mode, &tel(), &plane),
+        Inbound::Vehicle(
+            VehicleCommand::SetMode(FlightMode::Offboard),
+            ReplyKind::CommandAck(176)
+        )
+    );
+    let rate = long(
+        mav::MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+        [30.0, 1e5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    assert_eq!(
+        translate(&rate, &tel(), &plane),
+        Inbound::Link(LinkCommand::SetInterval {
+            message: 30,
+            interval_us: 1e5
+        })
+    );
+    let unknown = long(mav::MavCmd::MAV_CMD_DO_SET_SERVO, [0.0; 7]);
+    assert!(matches!(
+        translate(&unknown, &tel(), &plane),
+        Inbound::Link(LinkCommand::Ack {
+            result: mav::MavResult::MAV_RESULT_UNSUPPORTED,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn local_setpoints_follow_mask_and_frame_and_nan_is_named() {
+    let plane = TangentPlane::default();
+    let mut s = mav::SET_POSITION_TARGET_LOCAL_NED_DATA {
+        time_boot_ms: 0,
+        x: 3.0,
+        y: 0.0,
+        z: -2.5,
+        vx: 0.0,
+        vy: 0.0,
+        vz: 0.0,
+        afx: 0.0,
+        afy: 0.0,
+        afz: 0.0,
+        yaw: 0.0,
+        yaw_rate: 0.0,
+        type_mask: mav::PositionTargetTypemask::from_bits_truncate(0x9F8),
+        target_system: 1,
+        target_component: 1,
+        coordinate_frame: mav::MavFrame::MAV_FRAME_LOCAL_NED,
+    };
+    let r = translate(
+        &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s.clone()),
+        &tel(),
+        &plane,
+    );
+    let expect = OffboardSetpoint {
+        position: Some(Vector3::new(3.0, 0.0, -2.5)),
+        yaw: Some(0.0),
+        ..Default::default()
+    };
+    assert_eq!(
+        r,
+        Inbound::Vehicle(VehicleCommand::Setpoint(expect), ReplyKind::Silent)
+    );
+    s.x = f32::NAN;
+    match translate(
+        &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s.clone()),
+        &tel(),
+        &plane,
+    ) {
+        Inbound::Notice(why) => assert!(why.contains("position"), "{why}"),
+        other => panic!("{other:?}"),
+    }
+    // x is NaN but ignored by a velocity mask: accepted
+    s.type_mask = mav::PositionTargetTypemask::from_bits_truncate(0x9C7);
+    s.vx = 1.0;
+    assert!(matches!(
+        translate(
+            &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s),
+            &tel(),
+            &plane
+        ),
+        Inbound::Vehicle(VehicleCommand::Setpoint(_), _)
+    ));
+}
+
+#[test]
+fn legacy_mission_items_become_int_items() {
+    let plane = TangentPlane::default();
+    let m = MavMessage::MISSION_ITEM(mav::MISSION_ITEM_DATA {
+        param1: 0.0,
+        param2: 1.0,
+        param3: 0.0,
+        param4: f32::NAN,
+        x: 47.397_742,
+        y: 8.545_594,
+        z: 5.0,
+        seq: 2,
+        command: mav::MavCmd::MAV_CMD_NAV_WAYPOINT,
+        target_system: 1,
+        target_component: 0,
+        frame: mav::MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        current: 0,
+        autocontinue: 1,
+        mission_type: mav::MavMissionType::MAV_MISSION_TYPE_MISSION,
+    });
+    let Inbound::MissionItem { seq, item, .. } = translate(&m, &tel(), &plane) else {
+        panic!()
+    };
+    assert_eq!(seq, 2);
+    // MISSION_ITEM carries f32 degrees: about 2e-6° (0.2 m) of resolution
+    assert!((item.x - 473_977_420).abs() <= 40, "{}", item.x);
+    assert_eq!(item.command, 16);
+    assert!((from_int(item.x, 3) - 47.397_742).abs() < 1e-5);
+}

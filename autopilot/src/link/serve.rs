@@ -1,0 +1,77 @@
+//! Every vehicle's two links, bound and run until shutdown.
+
+use super::endpoint::{EndpointConfig, run};
+use super::host::VehicleLink;
+use super::ports::PortPlan;
+use super::rates::LinkKind;
+use super::tlog::Tlog;
+use crate::vehicle::TangentPlane;
+use std::path::PathBuf;
+use tokio::net::UdpSocket;
+use tokio::sync::watch;
+use tokio::task::JoinSet;
+
+/// The bound sockets of one vehicle: (API, GCS).
+pub type VehicleSockets = (UdpSocket, UdpSocket);
+
+/// Binds every port of `plan`, or fails naming the port that is taken.
+pub async fn bind(plan: &PortPlan) -> std::io::Result<Vec<VehicleSockets>> {
+    let mut out = Vec::with_capacity(plan.vehicles.len());
+    for v in &plan.vehicles {
+        let open = |a| async move {
+            UdpSocket::bind(a)
+                .await
+                .map_err(|e| std::io::Error::new(e.kind(), format!("cannot bind {a}: {e}")))
+        };
+        out.push((open(v.api_bind).await?, open(v.gcs_bind).await?));
+    }
+    Ok(out)
+}
+
+/// Runs every link of `plan` on its sockets until `shutdown` turns true. Each vehicle's GCS
+/// link writes `vehicle-<sysid>.tlog` into `tlog_dir` when given.
+pub async fn serve(
+    plan: &PortPlan,
+    sockets: Vec<VehicleSockets>,
+    links: Vec<VehicleLink>,
+    plane: TangentPlane,
+    tlog_dir: Option<PathBuf>,
+    shutdown: watch::Receiver<bool>,
+) -> std::io::Result<()> {
+    let mut tasks = JoinSet::new();
+    for ((v, (api, gcs)), link) in plan.vehicles.iter().zip(sockets).zip(links) {
+        let tlog = match &tlog_dir {
+            Some(dir) => Some(Tlog::create(
+                &dir.join(format!("vehicle-{}.tlog", v.system_id)),
+            )?),
+            None => None,
+        };
+        let api_link = VehicleLink {
+            telemetry: link.telemetry.clone(),
+            outbox: link.outbox.clone(),
+            requests: link.requests.clone(),
+        };
+        let cfg = |kind, push| EndpointConfig {
+            index: v.index,
+            kind,
+            push,
+            plane,
+        };
+        tasks.spawn(run(
+            cfg(LinkKind::Api, v.api_push),
+            api,
+            api_link,
+            None,
+            shutdown.clone(),
+        ));
+        tasks.spawn(run(
+            cfg(LinkKind::Gcs, v.gcs_push),
+            gcs,
+            link,
+            tlog,
+            shutdown.clone(),
+        ));
+    }
+    while tasks.join_next().await.is_some() {}
+    Ok(())
+}
