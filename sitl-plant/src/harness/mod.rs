@@ -8,6 +8,10 @@ pub mod log;
 pub mod metrics;
 pub mod run;
 pub mod scenario;
+pub mod sitl;
+pub mod sitl_host;
+pub mod sitl_loop;
+pub mod sitl_pacing;
 pub mod world;
 
 pub use builtin::{BUILTIN, builtin};

@@ -1,6 +1,7 @@
 //! `x4`: the X-4 formation simulator (headless, `x4 sim`) and, later, the SITL swarm.
 
 mod sim;
+mod sitl;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -21,6 +22,8 @@ struct Cli {
 enum Command {
     /// Run a scenario headless, as fast as the CPU allows; write CSV logs, summary.json and figures.
     Sim(sim::SimArgs),
+    /// Run the swarm behind PX4-compatible MAVLink endpoints, paced at K × real time, until Ctrl-C.
+    Sitl(sitl::SitlArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +36,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => sim::main(args),
+        Command::Sitl(args) => sitl::main(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

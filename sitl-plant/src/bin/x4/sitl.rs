@@ -1,0 +1,180 @@
+//! `x4 sitl`: every vehicle behind its own PX4-compatible MAVLink endpoint, paced at K × real
+//! time, until Ctrl-C (SIGINT) or SIGTERM.
+
+use crate::CliError;
+use anyhow::Context;
+use autopilot::link::host::bus;
+use autopilot::link::ports::PortPlan;
+use autopilot::link::serve::{bind, serve};
+use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
+use sitl_plant::harness::sitl_loop::{SitlReport, run_paced};
+use std::io::Write;
+use std::net::{IpAddr, Ipv4Addr};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Arguments of `x4 sitl`.
+#[derive(clap::Args, Debug)]
+pub struct SitlArgs {
+    /// Number of vehicles (system ids 1..N).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=249))]
+    vehicles: u64,
+    /// Simulated seconds per real second.
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Added to every port, so several swarms (or test runs) never collide.
+    #[arg(long, default_value_t = 0)]
+    port_offset: u16,
+    /// Address the vehicles' sockets bind to.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: IpAddr,
+    /// Write a telemetry log (.tlog, readable by mavlogdump.py) per vehicle into this folder.
+    #[arg(long)]
+    tlog: Option<PathBuf>,
+    /// Seed of sensor noise and turbulence.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Fly a scenario through MAVLink (arming, take-off, OFFBOARD, wind and faults): reserved
+    /// for the formation leader, not available yet.
+    #[arg(long)]
+    scenario: Option<String>,
+}
+
+/// Prints the start-up table: ports and connection strings of every vehicle.
+fn table(plan: &PortPlan, args: &SitlArgs) -> String {
+    let mut s = String::new();
+    let n = plan.vehicles.len();
+    s += &format!(
+        "x4 sitl: {n} vehicles, {}x real time, PX4 personality (autopilot 12, quadrotor)\n",
+        args.speed
+    );
+    if plan.moved {
+        s += "note: more than 40 vehicles: the bound ports moved above the push targets (PX4's layout would collide)\n";
+    }
+    s += "vehicle sysid api_bind              api_push              gcs_bind              gcs_push\n";
+    for v in &plan.vehicles {
+        s += &format!(
+            "{:>7} {:>5} {:<21} {:<21} {:<21} {:<21}\n",
+            v.index, v.system_id, v.api_bind, v.api_push, v.gcs_bind, v.gcs_push
+        );
+    }
+    let gcs = plan.vehicles[0].gcs_push.port();
+    s += "connect:\n";
+    s += &format!(
+        "  pymavlink, every vehicle (GCS):  mavutil.mavlink_connection('udpin:0.0.0.0:{gcs}')\n"
+    );
+    for v in &plan.vehicles {
+        s += &format!(
+            "  vehicle {}: MAVSDK Mavsdk.add_any_connection('udpin://0.0.0.0:{}')  pymavlink mavutil.mavlink_connection('udpout:{}')\n",
+            v.system_id,
+            v.api_push.port(),
+            v.gcs_bind
+        );
+    }
+    s
+}
+
+/// Runs the swarm until Ctrl-C or SIGTERM.
+pub fn main(args: SitlArgs) -> Result<(), CliError> {
+    if let Some(name) = &args.scenario {
+        return Err(CliError::usage(anyhow::anyhow!(
+            "--scenario {name}: flying a scenario through MAVLink (the formation leader) is not implemented yet; \
+             start without --scenario and fly the vehicles from a ground station"
+        )));
+    }
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        return Err(CliError::usage(anyhow::anyhow!(
+            "--speed must be a positive number, got {}",
+            args.speed
+        )));
+    }
+    let push_host = if args.bind.is_unspecified() {
+        IpAddr::V4(Ipv4Addr::LOCALHOST)
+    } else {
+        args.bind
+    };
+    let plan = PortPlan::new(
+        args.vehicles as usize,
+        args.port_offset,
+        args.bind,
+        push_host,
+    )
+    .map_err(CliError::usage)?;
+    if let Some(dir) = &args.tlog {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("starting the network runtime")?;
+    let sockets = rt.block_on(bind(&plan)).map_err(CliError::usage)?;
+    let opts = SitlOptions {
+        vehicles: plan.vehicles.len(),
+        seed: args.seed,
+        ..SitlOptions::default()
+    };
+    let mut world = SitlWorld::new(&opts);
+    let (links, host) = bus(&world.initial_telemetry());
+    let stop = Arc::new(AtomicBool::new(false));
+    let speed = args.speed;
+    let sim_stop = stop.clone();
+    let sim = std::thread::Builder::new()
+        .name("sitl-physics".into())
+        .spawn(move || {
+            run_paced(world, host, speed, sim_stop, Duration::from_secs(5), |r| match r {
+                SitlReport::Rate { sim, rtf, target, slips } => {
+                    println!("sim t = {sim:.1} s, real-time factor {rtf:.2} (target {target}), {slips} slips");
+                    let _ = std::io::stdout().flush();
+                }
+                SitlReport::Note(n) => println!("{n}"),
+            });
+        })
+        .context("starting the physics thread")?;
+    print!("{}", table(&plan, &args));
+    println!("ready: Ctrl-C to stop");
+    let _ = std::io::stdout().flush();
+    let (tx, rx) = tokio::sync::watch::channel(false);
+    let plane = opts.plane;
+    let served = rt.block_on(async {
+        let server = tokio::spawn({
+            let plan = plan.clone();
+            async move { serve(&plan, sockets, links, plane, args.tlog, rx).await }
+        });
+        wait_for_signal().await;
+        let _ = tx.send(true);
+        server.await
+    });
+    stop.store(true, Ordering::Relaxed);
+    let _ = sim.join();
+    println!("stopped");
+    match served {
+        Ok(r) => r.context("serving MAVLink")?,
+        Err(e) => return Err(anyhow::anyhow!("network task failed: {e}").into()),
+    }
+    Ok(())
+}
+
+async fn wait_for_signal() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = tokio::signal::ctrl_c() => {}
+                    _ = term.recv() => {}
+                }
+            }
+            Err(_) => {
+                let _ = tokio::signal::ctrl_c().await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
+}

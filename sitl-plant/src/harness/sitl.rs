@@ -1,0 +1,168 @@
+//! The SITL world: N vehicles, each an autopilot ([`Vehicle`]) on its simulated airframe
+//! ([`SimAgent`]), stepped in lockstep. Commands from the network are applied only at step
+//! boundaries and telemetry is published after every step, through the link's [`HostBus`];
+//! nothing here waits on the network, so the network never stalls the physics.
+
+use super::builtin;
+use super::sitl_host::{HostState, host_params};
+use super::world::SimAgent;
+use crate::physics::{FaultSchedule, SimVehicle, WindField};
+use autopilot::control::{AirframeModel, ControllerKind, Tuning};
+use autopilot::formation::{FormationGeometry, FormationPlan};
+use autopilot::hal::{MotorCommand, TimeUs};
+use autopilot::link::host::{HostBus, Outgoing};
+use autopilot::vehicle::{TangentPlane, Telemetry, Vehicle, VehicleConfig, VehicleEvent};
+use nalgebra::Vector3;
+
+/// How the swarm is built.
+#[derive(Debug, Clone, Copy)]
+pub struct SitlOptions {
+    /// Number of vehicles.
+    pub vehicles: usize,
+    /// Seed of sensor noise and turbulence.
+    pub seed: u64,
+    /// Controller of every vehicle.
+    pub controller: ControllerKind,
+    /// Physics and control step, s.
+    pub dt: f64,
+    /// Geodetic origin of the world frame.
+    pub plane: TangentPlane,
+}
+
+impl Default for SitlOptions {
+    fn default() -> Self {
+        SitlOptions {
+            vehicles: 3,
+            seed: 0,
+            controller: ControllerKind::Smdo,
+            dt: 0.001,
+            plane: TangentPlane::default(),
+        }
+    }
+}
+
+/// The whole simulated swarm.
+pub struct SitlWorld {
+    agents: Vec<SimAgent>,
+    vehicles: Vec<Vehicle>,
+    hosts: Vec<HostState>,
+    time: TimeUs,
+    dt: f64,
+    dt_us: TimeUs,
+    notes: Vec<String>,
+}
+
+impl SitlWorld {
+    /// Every vehicle on the ground in its formation slot (default geometry), disarmed, rotors
+    /// stopped, no wind and no fault.
+    pub fn new(opts: &SitlOptions) -> Self {
+        let n = opts.vehicles;
+        let starts =
+            FormationPlan::ground_starts(&FormationGeometry::default(), Vector3::zeros(), n);
+        let mut base = builtin("hover", None).expect("the hover scenario is built in");
+        base.vehicles = n.max(1);
+        base.faults.clear();
+        let mut agents = Vec::with_capacity(n);
+        let mut vehicles = Vec::with_capacity(n);
+        for (i, &p) in starts.iter().enumerate() {
+            let mut a = SimAgent::new(&base, i, p, opts.seed);
+            a.body = SimVehicle::new(base.vehicle, p, 0.0);
+            a.body.set_faults(FaultSchedule::none());
+            a.wind = WindField::calm();
+            agents.push(a);
+            vehicles.push(Vehicle::new(VehicleConfig {
+                system_id: (i + 1).min(254) as u8,
+                controller: opts.controller,
+                model: AirframeModel::x4(),
+                tuning: Tuning::default(),
+                dt: opts.dt,
+                plane: opts.plane,
+                host_params: host_params(),
+            }));
+        }
+        SitlWorld {
+            agents,
+            vehicles,
+            hosts: (0..n).map(|i| HostState::new(opts.seed, i)).collect(),
+            time: TimeUs::ZERO,
+            dt: opts.dt,
+            dt_us: TimeUs::from_secs_f64(opts.dt),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> TimeUs {
+        self.time
+    }
+
+    /// Number of vehicles.
+    pub fn len(&self) -> usize {
+        self.vehicles.len()
+    }
+
+    /// Whether there are no vehicles.
+    pub fn is_empty(&self) -> bool {
+        self.vehicles.is_empty()
+    }
+
+    /// The telemetry every vehicle shows before the first step.
+    pub fn initial_telemetry(&mut self) -> Vec<Telemetry> {
+        let t = self.time;
+        self.vehicles
+            .iter_mut()
+            .zip(self.agents.iter_mut())
+            .map(|(v, a)| {
+                let mut probe = v.clone();
+                probe.tick(&a.sense(t), t).1
+            })
+            .collect()
+    }
+
+    /// What the host did with simulation requests since the last call (for the console).
+    pub fn drain_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
+    }
+
+    /// Direct access to vehicle `i` and its airframe (tests, the scenario hook).
+    pub fn vehicle_mut(&mut self, i: usize) -> Option<(&mut Vehicle, &mut SimAgent)> {
+        Some((self.vehicles.get_mut(i)?, self.agents.get_mut(i)?))
+    }
+
+    /// One lockstep step: apply pending requests, tick every autopilot, publish telemetry and
+    /// events, integrate the plant.
+    pub fn step(&mut self, bus: &mut HostBus) {
+        let now = self.time;
+        while let Some(req) = bus.try_next() {
+            if let Some(v) = self.vehicles.get_mut(req.vehicle) {
+                let resp = v.command(req.command, now);
+                bus.send(req.vehicle, Outgoing::Reply(req.reply, resp));
+            }
+        }
+        for (i, (v, a)) in self
+            .vehicles
+            .iter_mut()
+            .zip(self.agents.iter_mut())
+            .enumerate()
+        {
+            let frame = a.sense(now);
+            let (motor, tel) = v.tick(&frame, now);
+            for e in v.drain_events() {
+                match e {
+                    VehicleEvent::Host(r) => {
+                        let note = self.hosts[i].apply(&r, a, now);
+                        self.notes.push(format!("vehicle {}: {note}", i + 1));
+                    }
+                    other => bus.send(i, Outgoing::Event(other)),
+                }
+            }
+            bus.publish(i, &tel);
+            step_plant(a, &motor, now, self.dt);
+        }
+        self.time = now + self.dt_us;
+    }
+}
+
+fn step_plant(a: &mut SimAgent, motor: &MotorCommand, now: TimeUs, dt: f64) {
+    a.step(motor, now, dt);
+}

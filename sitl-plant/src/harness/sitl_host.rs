@@ -1,0 +1,121 @@
+//! The simulation host's side of the vehicles' opaque requests: the SIM_* wind parameters
+//! and MAV_CMD_INJECT_FAILURE, applied to the physics (wind field, fault schedule) at a step
+//! boundary. The flight controller never sees these: it meets the wind and the fault.
+
+use super::world::SimAgent;
+use crate::physics::{Fault, FaultKind, FaultSchedule, GustPulse, Turbulence, TurbulenceIntensity};
+use autopilot::hal::{ROTOR_COUNT, TimeUs};
+use autopilot::vehicle::{HostRequest, ParamDef};
+use nalgebra::Vector3;
+
+/// The host parameters every vehicle lists (stored by the vehicle, acted on here).
+pub fn host_params() -> Vec<ParamDef> {
+    vec![
+        ParamDef::real("SIM_WIND_N", 0.0, -20.0, 20.0).for_host(),
+        ParamDef::real("SIM_WIND_E", 0.0, -20.0, 20.0).for_host(),
+        ParamDef::real("SIM_WIND_D", 0.0, -10.0, 10.0).for_host(),
+        ParamDef::real("SIM_GUST_N", 0.0, -20.0, 20.0).for_host(),
+        ParamDef::real("SIM_GUST_E", 0.0, -20.0, 20.0).for_host(),
+        ParamDef::real("SIM_GUST_D", 0.0, -10.0, 10.0).for_host(),
+        ParamDef::real("SIM_GUST_DUR", 1.5, 0.1, 60.0).for_host(),
+        // a counter: every new value fires one 1 − cos gust of SIM_GUST_* now
+        ParamDef::int("SIM_GUST_FIRE", 0, 0, 1_000_000).for_host(),
+        // Dryden turbulence: 0 off, 1 light, 2 moderate, 3 severe
+        ParamDef::int("SIM_DRYDEN", 0, 0, 3).for_host(),
+    ]
+}
+
+/// What the host remembers between requests of one vehicle (the gust being set up).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HostState {
+    gust: Vector3<f64>,
+    gust_duration: f64,
+    seed: u64,
+    index: usize,
+}
+
+impl HostState {
+    /// The defaults of [`host_params`] for vehicle `index` of a run seeded `seed`.
+    pub fn new(seed: u64, index: usize) -> Self {
+        HostState {
+            gust: Vector3::zeros(),
+            gust_duration: 1.5,
+            seed,
+            index,
+        }
+    }
+
+    /// Applies `r` to `agent` at `now`; returns what happened, for the console.
+    pub fn apply(&mut self, r: &HostRequest, agent: &mut SimAgent, now: TimeUs) -> String {
+        match r {
+            HostRequest::Param { name, value } => {
+                let v = *value;
+                match name.as_str() {
+                    "SIM_WIND_N" => agent.wind.steady.x = v,
+                    "SIM_WIND_E" => agent.wind.steady.y = v,
+                    "SIM_WIND_D" => agent.wind.steady.z = v,
+                    "SIM_GUST_N" => self.gust.x = v,
+                    "SIM_GUST_E" => self.gust.y = v,
+                    "SIM_GUST_D" => self.gust.z = v,
+                    "SIM_GUST_DUR" => self.gust_duration = v,
+                    "SIM_GUST_FIRE" => agent.wind.gusts.push(GustPulse {
+                        start: now,
+                        duration: self.gust_duration,
+                        amplitude: self.gust,
+                    }),
+                    "SIM_DRYDEN" => {
+                        let level = match v as i64 {
+                            1 => Some(TurbulenceIntensity::Light),
+                            2 => Some(TurbulenceIntensity::Moderate),
+                            3 => Some(TurbulenceIntensity::Severe),
+                            _ => None,
+                        };
+                        let alt = agent.body.state().altitude();
+                        agent.wind.turbulence =
+                            level.map(|l| Turbulence::new(l, self.seed, self.index, alt));
+                    }
+                    _ => return format!("unknown host parameter {name} ignored"),
+                }
+                format!("{name} = {v}")
+            }
+            HostRequest::InjectFailure { kind, instance, .. } => {
+                let rotors: Vec<usize> = if *instance == 0 {
+                    (0..ROTOR_COUNT).collect()
+                } else {
+                    vec![usize::from(*instance) - 1]
+                };
+                let faults = agent.body.faults_mut();
+                if *kind == 0 {
+                    // "OK": every motor fault on those rotors ends now
+                    let ended: Vec<Fault> = faults
+                        .faults()
+                        .iter()
+                        .map(|f| {
+                            let mut f = *f;
+                            if rotors.contains(&f.rotor) && f.end.is_none_or(|e| e > now) {
+                                f.end = Some(now.max(f.start));
+                            }
+                            f
+                        })
+                        .collect();
+                    *faults = FaultSchedule::try_new(ended).unwrap_or_default();
+                    return format!("motor faults cleared on rotors {rotors:?}");
+                }
+                let fault_kind = if *kind == 1 {
+                    FaultKind::MotorStop
+                } else {
+                    FaultKind::TorqueEfficiency(0.5)
+                };
+                for rotor in &rotors {
+                    let _ = faults.push(Fault {
+                        start: now,
+                        end: None,
+                        rotor: *rotor,
+                        kind: fault_kind,
+                    });
+                }
+                format!("fault {fault_kind:?} on rotors {rotors:?}")
+            }
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! Pacing the lockstep loop at K × real time: the only code of the simulator that sleeps.
+//!
+//! Sleep-debt accounting: the pacer compares simulated time with the wall clock and sleeps
+//! only once the simulation is ahead by more than a millisecond (so a 1 kHz loop does not
+//! call `sleep` every step); when it falls behind it does not sleep at all, and if it falls
+//! more than [`MAX_DEBT`] behind (a stall) it forgives the debt instead of sprinting to catch
+//! up. The achieved real-time factor is measured over windows of wall time.
+
+use std::time::{Duration, Instant};
+
+/// The largest lag the pacer tries to catch up; beyond it the schedule is re-based.
+pub const MAX_DEBT: Duration = Duration::from_millis(250);
+
+/// Paces simulated time against the wall clock.
+#[derive(Debug, Clone)]
+pub struct Pacer {
+    speed: f64,
+    origin: Instant,
+    sim_origin: f64,
+    window_start: (Instant, f64),
+    slips: u64,
+}
+
+impl Pacer {
+    /// A pacer running `speed` simulated seconds per wall second from simulated time `sim`.
+    pub fn new(speed: f64, sim: f64) -> Self {
+        let now = Instant::now();
+        Pacer {
+            speed: speed.max(1e-3),
+            origin: now,
+            sim_origin: sim,
+            window_start: (now, sim),
+            slips: 0,
+        }
+    }
+
+    /// Call after each step with the simulated time reached: sleeps while ahead of schedule.
+    pub fn pace(&mut self, sim: f64) {
+        let target = Duration::from_secs_f64(((sim - self.sim_origin) / self.speed).max(0.0));
+        let elapsed = self.origin.elapsed();
+        if target > elapsed {
+            let ahead = target - elapsed;
+            if ahead > Duration::from_millis(1) {
+                std::thread::sleep(ahead);
+            }
+        } else if elapsed - target > MAX_DEBT {
+            self.origin = Instant::now() - target;
+            self.slips += 1;
+        }
+    }
+
+    /// The real-time factor achieved since the last call (simulated s per wall s), with the
+    /// wall time it covers.
+    pub fn window(&mut self, sim: f64) -> (f64, Duration) {
+        let now = Instant::now();
+        let wall = now - self.window_start.0;
+        let rtf = (sim - self.window_start.1) / wall.as_secs_f64().max(1e-9);
+        self.window_start = (now, sim);
+        (rtf, wall)
+    }
+
+    /// How often the schedule was re-based because the simulation fell too far behind.
+    pub fn slips(&self) -> u64 {
+        self.slips
+    }
+}
