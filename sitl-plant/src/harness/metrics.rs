@@ -52,6 +52,14 @@ pub struct VehicleMetrics {
     pub vehicle: usize,
     /// |p − p_c| over the metric window, m.
     pub position_error: WindowStat,
+    /// |p − p_r| from t = 2.5 s (after the take-off) to the end, where p_r is the shaped
+    /// reference the controller actually tracked (equal to p_c for smooth commands), m.
+    pub tracking_error: WindowStat,
+    /// Whether the vehicle came back down on the ground after it had taken off (climbed
+    /// above 0.5 m).
+    pub ground_contact_after_takeoff: bool,
+    #[serde(skip)]
+    lifted_off: bool,
     /// Total time any motor's applied torque sat at a torque limit (after t = 0.5 s), s.
     pub torque_saturation_time: f64,
     /// Largest tilt after the first 0.5 s, degrees.
@@ -110,6 +118,10 @@ pub struct MetricSample {
     pub position: Vector3<f64>,
     /// Position command, m.
     pub command: Vector3<f64>,
+    /// Shaped reference the controller tracked, m.
+    pub reference: Vector3<f64>,
+    /// Resting on the ground.
+    pub on_ground: bool,
     /// Tilt of the body z axis from the vertical, rad.
     pub tilt: f64,
     /// Whether any motor torque sits at a limit this step.
@@ -193,6 +205,16 @@ impl MetricsRecorder {
             let e = (s.position - s.command).norm();
             if in_window {
                 m.position_error.add(e);
+            }
+            if t >= 2.5 {
+                m.tracking_error.add((s.position - s.reference).norm());
+            }
+            // Taken off means clear of the ground by half a metre: a hop at spool-up is not
+            // a take-off, and coming back down after one is not a touchdown.
+            if -s.position.z > 0.5 {
+                m.lifted_off = true;
+            } else if s.on_ground && m.lifted_off {
+                m.ground_contact_after_takeoff = true;
             }
             if t >= 0.5 {
                 m.max_tilt_deg = m.max_tilt_deg.max(s.tilt.to_degrees());

@@ -206,6 +206,8 @@ pub fn run(
             samples.push(MetricSample {
                 position: step.state.position,
                 command: c.reference.position,
+                reference: a.controller.diagnostics().reference.position,
+                on_ground: step.grounded,
                 tilt: step.state.tilt(),
                 torque_at_limit: step.applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
                     tc >= p.torque_max - 1e-12 || tc <= p.torque_min + 1e-12 || ta.is_nan()

@@ -1,5 +1,6 @@
 //! `x4`: the X-4 formation simulator (headless, `x4 sim`) and, later, the SITL swarm.
 
+mod batch;
 mod sim;
 mod sitl;
 

@@ -39,6 +39,14 @@ pub struct SimArgs {
     /// List the built-in scenarios and exit.
     #[arg(long)]
     list: bool,
+    /// Run the robustness matrix (hover and step, mass and inertia ±20 %, 10 Dryden seeds,
+    /// sensor noise) in parallel and print its table, instead of one scenario.
+    #[arg(long, conflicts_with_all = ["seeds", "list"])]
+    sweep: bool,
+    /// Run this many seeds of the scenario with Dryden light turbulence added, in parallel,
+    /// and print mean and worst of every figure (no CSV or figures).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    seeds: Option<u64>,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -124,8 +132,32 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
         return Ok(());
     }
     let wall = Instant::now();
-    let scenario = load(&args)?;
     let controller: ControllerKind = args.controller.into();
+    let lower = format!("{controller:?}").to_lowercase();
+    if args.sweep {
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(format!("sweep-{lower}")));
+        let opts = RunOptions {
+            controller,
+            seed: args.seed,
+            log_every: 1,
+        };
+        return crate::batch::sweep(&opts, &out);
+    }
+    let scenario = load(&args)?;
+    if let Some(n) = args.seeds {
+        let out = args.out.clone().unwrap_or_else(|| {
+            PathBuf::from("out").join(format!("{}-{lower}-seeds", scenario.name))
+        });
+        let opts = RunOptions {
+            controller,
+            seed: 0,
+            log_every: 1,
+        };
+        return crate::batch::seeds(&scenario, n, &opts, &out);
+    }
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("out").join(format!(
             "{}-{}",
