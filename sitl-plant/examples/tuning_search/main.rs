@@ -9,7 +9,7 @@
 //! 100 per failed robustness case plus hinge penalties that start 10 % inside each threshold of
 //! the issue (see `score`); the robustness part is a fixed 22-case subset of the matrix
 //! (its corners, the light anisotropic cases, three Dryden seeds) with typical sensor noise. The winner is printed as JSON for `Tuning`.
-#[path = "../tests/closed_loop_support.rs"]
+#[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
 use autopilot::control::{ControllerKind, Tuning};
