@@ -5,9 +5,10 @@ use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-/// A learned peer is dropped after this much silence (pymavlink's multi-client udpin uses
-/// 3 s; MAVSDK heartbeats at 1 Hz, so 10 s survives a stalled client).
-pub const PEER_EXPIRY: Duration = Duration::from_secs(10);
+/// A learned peer is dropped after this much silence. MAVSDK and QGroundControl heartbeat
+/// at 1 Hz, but a pymavlink script sends nothing while it waits for a mission to finish, so
+/// the expiry is long: it only frees the table of clients that are gone.
+pub const PEER_EXPIRY: Duration = Duration::from_secs(300);
 
 /// What is known of a peer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -22,7 +22,8 @@ pub struct Settings {
     pub offboard_loss: f64,
     /// COM_DISARM_LAND: disarm this long after touchdown, s (negative: never).
     pub disarm_land: f64,
-    /// COM_DISARM_PRELAND: disarm if armed this long without taking off, s (0: never).
+    /// COM_DISARM_PRFLT (PX4's name; "COM_DISARM_PRELAND" would not fit MAVLink's 16-character
+    /// parameter ids): disarm if armed this long without taking off, s (0: never).
     pub disarm_preland: f64,
     /// SYS_FAILURE_EN: MAV_CMD_INJECT_FAILURE is honoured.
     pub failure_injection: bool,
@@ -42,7 +43,7 @@ pub fn own_params(sysid: u8) -> Vec<ParamDef> {
         ParamDef::int("MAV_SYS_ID", sysid.into(), 1, 254),
         ParamDef::real("COM_OF_LOSS_T", 1.0, 0.1, 60.0),
         ParamDef::real("COM_DISARM_LAND", 2.0, -1.0, 20.0),
-        ParamDef::real("COM_DISARM_PRELAND", 10.0, 0.0, 60.0),
+        ParamDef::real("COM_DISARM_PRFLT", 10.0, 0.0, 60.0),
         ParamDef::int("SYS_FAILURE_EN", 0, 0, 1),
         // read by MAVSDK and QGC at connection; kept at PX4's defaults, not acted upon
         ParamDef::int("COM_RCL_EXCEPT", 4, 0, 31),
@@ -67,9 +68,30 @@ impl Settings {
             acceptance: v("NAV_ACC_RAD", 0.5),
             offboard_loss: v("COM_OF_LOSS_T", 1.0),
             disarm_land: v("COM_DISARM_LAND", 2.0),
-            disarm_preland: v("COM_DISARM_PRELAND", 10.0),
+            disarm_preland: v("COM_DISARM_PRFLT", 10.0),
             failure_injection: v("SYS_FAILURE_EN", 0.0) >= 1.0,
             system_id: v("MAV_SYS_ID", 1.0).clamp(1.0, 254.0) as u8,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Tuning;
+
+    #[test]
+    fn every_name_fits_a_mavlink_param_id_and_defaults_read_back() {
+        for p in own_params(7) {
+            assert!(
+                p.name.len() <= 16,
+                "{} is longer than 16 characters",
+                p.name
+            );
+        }
+        let s = Settings::from_params(&Params::new(own_params(7), Tuning::default(), Vec::new()));
+        assert_eq!(s.system_id, 7);
+        assert_eq!((s.takeoff_alt, s.disarm_preland), (2.5, 10.0));
+        assert!(!s.failure_injection);
     }
 }
