@@ -217,7 +217,7 @@ impl PidController {
         let (alloc, cmd) = st
             .actuation
             .actuate(t, m, thrust, &tau, &frame.rotor_speed, dt);
-        st.saturated = [alloc.tilt_scale < 1.0, alloc.yaw_scale < 1.0];
+        st.saturated = [alloc.tilt_scale < 1.0, (alloc.yaw_scale - 1.0).abs() > 1e-9];
         let rotor = &st.actuation.rotor;
         self.diagnostics = ControllerDiagnostics {
             torque_command: cmd.torque,

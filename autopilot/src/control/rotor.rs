@@ -4,7 +4,8 @@
 //! reaction it closes an algebraic yaw loop, recipe P1), u = Ω̇_cmd = (ψ₀ + v̂ + Kσ)/k_p. The
 //! observer runs on χ = −Ω with the acceleration the commanded torque explains, so v̂ is the lost
 //! rotor acceleration; from it the loop learns each rotor's effectiveness η (a torque loss shows as
-//! η < 1). Slew-priority desaturation (recipe §8.1): the rotors' acceleration is the binding limit,
+//! η < 1) by a least-squares fit of v̂ against the commanded torque passed through the observer's
+//! own two lags, so that a torque that swings (gusts, catch-up) does not bias η. Slew-priority desaturation (recipe §8.1): the rotors' acceleration is the binding limit,
 //! so the differential between the four rotors (attitude) is kept before their common part.
 
 use super::desaturation::fit_common_mode;
@@ -30,13 +31,13 @@ pub struct RotorTuning {
     pub slew_priority: bool,
     /// Learn the rotor effectiveness η from the observer.
     pub learn_effectiveness: bool,
-    /// Time constant of η's low-pass, s.
+    /// Forgetting time constant of η's least-squares fit, s.
     pub effectiveness_time_constant: f64,
     /// Bounds of η.
     pub effectiveness_min: f64,
     /// Bounds of η.
     pub effectiveness_max: f64,
-    /// η is updated only while the commanded torque exceeds this, N·m.
+    /// η is updated only while the (lagged) commanded torque exceeds this, N·m.
     pub effectiveness_torque_min: f64,
     /// Lower a weak rotor's allocator speed bound to where η·τ_max balances its drag.
     pub effectiveness_speed_bound: bool,
@@ -49,6 +50,11 @@ pub struct RotorLoop {
     observer: [SmdoChannel; ROTOR_COUNT],
     integral: [ConditionalIntegrator; ROTOR_COUNT],
     eta: [f64; ROTOR_COUNT],
+    /// Commanded torque through the observer's boundary-layer lag, then its v̂ low-pass: the
+    /// torque whose loss v̂ shows right now.
+    lagged_torque: [[f64; 2]; ROTOR_COUNT],
+    /// Running Σ τ·j_z·v̂ and Σ τ² of η's fit (exponentially forgotten).
+    fit: [[f64; 2]; ROTOR_COUNT],
     last_torque: [f64; ROTOR_COUNT],
     slew_limited: bool,
 }
@@ -61,6 +67,8 @@ impl RotorLoop {
             observer: std::array::from_fn(|i| SmdoChannel::init(-omega[i])),
             integral: [ConditionalIntegrator::default(); ROTOR_COUNT],
             eta: [1.0; ROTOR_COUNT],
+            lagged_torque: [[0.0; 2]; ROTOR_COUNT],
+            fit: [[0.0; 2]; ROTOR_COUNT],
             last_torque: [0.0; ROTOR_COUNT],
             slew_limited: false,
         }
@@ -124,9 +132,9 @@ impl RotorLoop {
         } else {
             [1.0; ROTOR_COUNT]
         };
-        // residual loss the learned η does not explain, as an acceleration
+        // residual loss the learned η does not explain, as an acceleration (lag-consistent)
         let resid: [f64; ROTOR_COUNT] = std::array::from_fn(|i| {
-            self.observer[i].v_hat() - (1.0 - eta[i]) * self.last_torque[i] / jz
+            self.observer[i].v_hat() - (1.0 - eta[i]) * self.lagged_torque[i][1] / jz
         });
         // desired actual accelerations and what the torque limits allow
         let a: [f64; ROTOR_COUNT] = std::array::from_fn(|i| u[i] - self.observer[i].v_hat());
@@ -166,15 +174,33 @@ impl RotorLoop {
         torque
     }
 
-    /// η ← low-pass(1 − j_z·v̂/τ), from the torque commanded over the step v̂ has just observed.
+    /// η = 1 − Σ τ_l·j_z·v̂ / Σ τ_l², a least-squares fit with forgetting, where τ_l is the
+    /// commanded torque through the same two lags as v̂ (the boundary layer's 1/β, then the
+    /// low-pass τ): with a constant η the loss the observer shows is exactly (1 − η)·τ_l/j_z,
+    /// so the fit is unbiased even while the torque swings, and large torques weigh most.
     fn learn(&mut self, t: &RotorTuning, i: usize, jz: f64, dt: f64) {
-        if !t.learn_effectiveness || self.last_torque[i] <= t.effectiveness_torque_min {
+        let lag = &mut self.lagged_torque[i];
+        let b = (t.observer.beta * dt).min(1.0);
+        lag[0] += b * (self.last_torque[i] - lag[0]);
+        let c = if t.observer.tau > 0.0 {
+            1.0 - (-dt / t.observer.tau).exp()
+        } else {
+            1.0
+        };
+        lag[1] += c * (lag[0] - lag[1]);
+        let tau_l = lag[1];
+        if !t.learn_effectiveness || tau_l <= t.effectiveness_torque_min {
             return;
         }
-        let raw = 1.0 - jz * self.observer[i].v_hat() / self.last_torque[i];
         let a = 1.0 - (-dt / t.effectiveness_time_constant.max(dt)).exp();
-        self.eta[i] =
-            (self.eta[i] + a * (raw - self.eta[i])).clamp(t.effectiveness_min, t.effectiveness_max);
+        let f = &mut self.fit[i];
+        f[0] += a * (tau_l * jz * self.observer[i].v_hat() - f[0]);
+        f[1] += a * (tau_l * tau_l - f[1]);
+        // until the fit has seen enough torque, keep the prior η = 1
+        let seen = t.effectiveness_torque_min * t.effectiveness_torque_min;
+        if f[1] > seen {
+            self.eta[i] = (1.0 - f[0] / f[1]).clamp(t.effectiveness_min, t.effectiveness_max);
+        }
     }
 }
 

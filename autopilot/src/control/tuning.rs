@@ -121,6 +121,7 @@ impl Tuning {
             allocation: AllocationTuning {
                 speed_min: 150.0,
                 speed_max: 1350.0,
+                yaw_give: 0.0,
             },
             rotor: RotorTuning {
                 pattern: PolePattern::DoubleReal,

@@ -1,26 +1,54 @@
 //! Reproducible random search over the SMDO tuning, scored on several scenarios and robustness
-//! cases at once, in parallel with rayon (issue 3).
+//! cases at once, in parallel with rayon (issues 3 and 4).
 //!
-//! `cargo run --release -p sitl-plant --example tuning_search -- [ROUNDS] [BATCH] [SEED]`
+//! ```text
+//! cargo run --release -p sitl-plant --example tuning_search -- [ROUNDS] [BATCH] [SEED] [--from FILE]
+//! cargo run --release -p sitl-plant --example tuning_search -- probe [--from FILE]
+//! ```
 //!
 //! Each round perturbs the current best by log-normal factors on about a third of the parameters
 //! (a seeded ChaCha stream, so the same arguments give the same search), scores the batch in
 //! parallel and keeps the best. Every sample is printed, so nothing is hand-picked. The score is
 //! 100 per failed robustness case plus hinge penalties that start 10 % inside each threshold of
-//! the issue (see `score`); the robustness part is a fixed 22-case subset of the matrix
-//! (its corners, the light anisotropic cases, three Dryden seeds) with typical sensor noise. The winner is printed as JSON for `Tuning`.
+//! the issues (see `score`):
+//! - issue 3 on the closed-loop tests' own loop: hover, steps, gust hover, rotor-1 fault, and a
+//!   fixed 22-case subset of its robustness matrix (corners, light anisotropic cases, three
+//!   Dryden seeds) with typical sensor noise;
+//! - issue 4 through the harness (`sitl_plant::harness::run` on the built-in `paper` and
+//!   `paper-nofault`): every vehicle's and every separation's RMS, the fault's paired effect,
+//!   rotor 1's torque ratio, the PID ratio, and `paper` at mass and inertia ±20 % and on four
+//!   Dryden seeds.
+//!
+//! The follower slot-entry blends (formation command shaping, not part of `Tuning`) are searched
+//! alongside. `probe` prints every figure of both issues for one tuning, with all 20 Dryden
+//! seeds of issue 4. `--from FILE` starts from a JSON file `{"tuning": …, "blends": [T1, T2]}`
+//! as the search prints it; without it the start is `Tuning::default()` (or, with `--recipe`,
+//! `Tuning::recipe_round2()`) and the formation's default blends; `NAME=VALUE` arguments (names
+//! as in `NAMES`) override single values of the start.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
+mod paper;
+
 use autopilot::control::{ControllerKind, Tuning};
+use autopilot::formation::StartSchedule;
+use paper::{Blends, Nominal, PaperRun, RobustCase, dryden_cases, mass_inertia_cases};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal, Uniform};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use support::*;
 
-/// Names of the searched parameters, in the order of [`get`] and [`set`].
-const NAMES: [&str; 26] = [
+/// What the search varies: the tuning and the follower blends.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct Candidate {
+    tuning: Tuning,
+    blends: Blends,
+}
+
+/// Names of the searched parameters, in the order of [`fields`].
+const NAMES: [&str; 30] = [
     "t.omega_xy",
     "t.omega_z",
     "t.rho",
@@ -47,14 +75,20 @@ const NAMES: [&str; 26] = [
     "p.speed",
     "p.accel",
     "p.jerk",
+    "al.yaw_give",
+    "r.eta_time_constant",
+    "f.placement_blend",
+    "f.anti_collision_blend",
 ];
 
-fn fields(t: &mut Tuning) -> [&mut f64; 26] {
+fn fields(c: &mut Candidate) -> [&mut f64; 30] {
+    let t = &mut c.tuning;
     let tr = &mut t.translation;
     let ar = &mut t.attitude_reference;
     let a = &mut t.attitude;
     let r = &mut t.rotor;
     let p = &mut t.position_reference.limits;
+    let [b1, b2] = &mut c.blends;
     [
         &mut tr.omega_xy,
         &mut tr.omega_z,
@@ -82,22 +116,26 @@ fn fields(t: &mut Tuning) -> [&mut f64; 26] {
         &mut p.speed,
         &mut p.accel,
         &mut p.jerk,
+        &mut t.allocation.yaw_give,
+        &mut r.effectiveness_time_constant,
+        b1,
+        b2,
     ]
 }
 
-fn get(t: &Tuning) -> Vec<f64> {
-    let mut c = *t;
+fn get(c: &Candidate) -> Vec<f64> {
+    let mut c = *c;
     fields(&mut c).iter().map(|x| **x).collect()
 }
 
-fn set(base: &Tuning, x: &[f64]) -> Tuning {
-    let mut t = *base;
-    for (f, v) in fields(&mut t).into_iter().zip(x) {
+fn set(base: &Candidate, x: &[f64]) -> Candidate {
+    let mut c = *base;
+    for (f, v) in fields(&mut c).into_iter().zip(x) {
         *f = *v;
     }
     // one observer for all three translation axes
-    t.translation.observer_z = t.translation.observer_xy;
-    t
+    c.tuning.translation.observer_z = c.tuning.translation.observer_xy;
+    c
 }
 
 /// PID (PX4 defaults) gust peak, measured once by the same code: the bar for the 3× ratio.
@@ -117,8 +155,8 @@ fn hinge(m: f64, thr: f64) -> f64 {
     10.0 * (m / thr - 0.9).max(0.0)
 }
 
-/// Scores a tuning (lower is better) and returns the figures behind the score.
-fn score(t: &Tuning, pid_peak: f64) -> (f64, String) {
+/// Issue 3's part of the score, on the closed-loop tests' own loop.
+fn score_issue3(t: &Tuning, pid_peak: f64) -> (f64, String) {
     let k = ControllerKind::Smdo;
     let mut s = 0.0;
     let hover = fly(k, t, &Scenario::new(15.0, takeoff));
@@ -150,13 +188,13 @@ fn score(t: &Tuning, pid_peak: f64) -> (f64, String) {
         (at(&g, 6.5).v_hat_translation.z + wd).abs() / std::f64::consts::PI
     };
     s += 3.0 * hinge(peak, pid_peak / 3.0) + hinge(vy, 0.1) + hinge(vz, 0.1) + peak;
-    let mut sc = Scenario::new(12.0, takeoff);
+    let mut sc = Scenario::new(15.0, takeoff);
     sc.faults = vec![half_torque_rotor1(6.0)];
     let f = fly(k, t, &sc);
-    let exc = max_over(&f, 6.0, 12.0, error);
-    let ratio = mean_over(&f, 10.0, 12.0, |x| x.torque_command[0])
+    let exc = max_over(&f, 6.0, 15.0, error);
+    let ratio = mean_over(&f, 12.0, 15.0, |x| x.torque_command[0])
         / mean_over(&f, 5.0, 6.0, |x| x.torque_command[0]);
-    s += hinge(exc, 0.05) + hinge((ratio - 2.0).abs(), 0.1);
+    s += hinge(exc, 0.05) + hinge((ratio - 2.0).abs(), 0.05);
     // robustness subset with sensor noise
     let mut fails = 0;
     let mut worst_rms: f64 = 0.0;
@@ -188,29 +226,174 @@ fn score(t: &Tuning, pid_peak: f64) -> (f64, String) {
     }
     s += 100.0 * fails as f64;
     let info = format!(
-        "hover {e_h:.1e} settle {worst_settle:.2} over {worst_over:.3} lim {lim:.2} yaw {yaw_loss:.3} gust {peak:.3} vy {vy:.3} vz {vz:.3} fault {exc:.3} x{ratio:.2} robust fails {fails} worst rms {worst_rms:.3}"
+        "hover {e_h:.1e} settle {worst_settle:.2} over {worst_over:.3} lim {lim:.2} yaw {yaw_loss:.3} gust {peak:.3} vy {vy:.3} vz {vz:.3} fault {exc:.3} x{ratio:.3} robust fails {fails} worst rms {worst_rms:.3}"
     );
     (s, info)
 }
 
-fn main() {
-    let args: Vec<u64> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
+/// Score of one `paper` robustness case: 100 for a tumble, 100 for a lost formation (worst
+/// separation RMS above 0.3 m) unless the issue excuses the case, else a hinge.
+fn robust_penalty(c: &RobustCase, r: &PaperRun) -> (f64, bool) {
+    let sep = r.worst_sep().min(10.0);
+    if r.tumbled {
+        return (100.0, true);
+    }
+    if c.excused() {
+        return (0.1 * hinge(sep, 0.3), false);
+    }
+    if sep > 0.3 {
+        (100.0 + sep, true)
+    } else {
+        (hinge(sep, 0.3), false)
+    }
+}
+
+/// Issue 4's part of the score, through the harness.
+fn score_issue4(c: &Candidate, robust: &[RobustCase]) -> (f64, String) {
+    let n = Nominal::fly(&c.tuning, &c.blends);
+    let mut s = 0.0;
+    for run in [&n.fault, &n.nofault] {
+        s += run.rms.iter().map(|&x| hinge(x, 0.10)).sum::<f64>();
+        s += run.sep.iter().map(|&x| hinge(x, 0.10)).sum::<f64>();
+        s += run.worst_rms() + run.worst_sep();
+        if run.tumbled {
+            s += 100.0;
+        }
+    }
+    let (dr, dm, df) = n.fault_effect();
+    s += hinge(dr, 0.05) + hinge(dm, 0.15) + 0.3 * hinge(df, 0.15);
+    s += hinge((n.torque_ratio() - 2.0).abs(), 0.3);
+    s += hinge(3.0 * n.fault.mean_rms(), n.pid.mean_rms());
+    let mut fails = 0;
+    let mut worst_sep: f64 = 0.0;
+    for rc in robust {
+        let r = rc.fly(&c.tuning, &c.blends);
+        let (p, failed) = robust_penalty(rc, &r);
+        s += p;
+        fails += failed as usize;
+        if !rc.excused() {
+            worst_sep = worst_sep.max(r.worst_sep());
+        }
+    }
+    let info = format!(
+        "{} | paper robust fails {fails} worst sep {worst_sep:.3}",
+        n.line()
+    );
+    (s, info)
+}
+
+/// The issue-4 robustness cases the search scores (the probe flies all 20 seeds).
+fn search_robust_cases() -> Vec<RobustCase> {
+    let mut v = mass_inertia_cases();
+    v.extend(dryden_cases(0..4));
+    v
+}
+
+fn score(c: &Candidate, pid_peak: f64, robust: &[RobustCase]) -> (f64, String) {
+    let (s3, i3) = score_issue3(&c.tuning, pid_peak);
+    let (s4, i4) = score_issue4(c, robust);
+    (s3 + s4, format!("{i3} || {i4}"))
+}
+
+/// Every figure of issue 4 for one candidate, with all 8 mass/inertia cases and 20 seeds.
+fn probe(c: &Candidate, pid_peak: f64) {
+    let (s3, i3) = score_issue3(&c.tuning, pid_peak);
+    println!("issue 3 (score {s3:.3}): {i3}");
+    let n = Nominal::fly(&c.tuning, &c.blends);
+    println!("{}", n.line());
+    println!(
+        "paper max {:?}; nofault max {:?}; tilt {:.1}° / {:.1}°",
+        n.fault.max, n.nofault.max, n.fault.tilt, n.nofault.tilt
+    );
+    let mut cases = mass_inertia_cases();
+    cases.extend(dryden_cases(0..20));
+    let rows: Vec<(RobustCase, PaperRun)> = cases
+        .par_iter()
+        .map(|rc| (*rc, rc.fly(&c.tuning, &c.blends)))
         .collect();
-    let rounds = args.first().copied().unwrap_or(20);
-    let batch = args.get(1).copied().unwrap_or(8) as usize;
-    let seed = args.get(2).copied().unwrap_or(1);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let unit = Uniform::new(0.0, 1.0).expect("a valid range");
+    for (rc, r) in &rows {
+        let (p, failed) = robust_penalty(rc, r);
+        println!(
+            "{:<22} rms {:.3}/{:.3}/{:.3} sep {:.3}/{:.3}/{:.3} tilt {:5.1}° {}{}",
+            rc.name(),
+            r.rms[0],
+            r.rms[1],
+            r.rms[2],
+            r.sep[0],
+            r.sep[1],
+            r.sep[2],
+            r.tilt,
+            if failed { "FAIL" } else { "ok" },
+            if rc.excused() {
+                format!(" (excused, penalty {p:.2})")
+            } else {
+                String::new()
+            }
+        );
+    }
+}
+
+fn load(path: &str) -> Candidate {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn main() {
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    let from = argv
+        .iter()
+        .position(|a| a == "--from")
+        .and_then(|i| argv.get(i + 1))
+        .map(|p| load(p));
+    let sched = StartSchedule::default();
+    let start = if argv.iter().any(|a| a == "--recipe") {
+        Tuning::recipe_round2()
+    } else {
+        Tuning::default()
+    };
+    let mut base = from.unwrap_or(Candidate {
+        tuning: start,
+        blends: [sched.placement_blend, sched.anti_collision_blend],
+    });
+    // NAME=VALUE overrides one searched parameter of the start
+    for a in &argv {
+        if let Some((name, value)) = a.split_once('=')
+            && let (Some(i), Ok(v)) = (NAMES.iter().position(|n| *n == name), value.parse())
+        {
+            let mut x = get(&base);
+            x[i] = v;
+            base = set(&base, &x);
+        }
+    }
     let pid_peak = pid_gust_peak();
     println!(
         "PID (PX4 defaults) gust peak {pid_peak:.4} m → SMDO target {:.4} m",
         pid_peak / 3.0
     );
-    let base = Tuning::default();
+    if argv.first().map(String::as_str) == Some("trace") {
+        // trace MASS INERTIA SEED|- VEHICLE: follower rows every 0.1 s, for diagnosis
+        let num = |i: usize| argv.get(i).and_then(|a| a.parse::<f64>().ok());
+        let rc = RobustCase {
+            mass: num(1).unwrap_or(1.0),
+            inertia: num(2).unwrap_or(1.0),
+            dryden: num(3).map(|s| s as u64),
+        };
+        paper::trace(&rc, &base, num(4).unwrap_or(1.0) as usize);
+        return;
+    }
+    if argv.first().map(String::as_str) == Some("probe") {
+        probe(&base, pid_peak);
+        return;
+    }
+    let args: Vec<u64> = argv.iter().filter_map(|a| a.parse().ok()).collect();
+    let rounds = args.first().copied().unwrap_or(20);
+    let batch = args.get(1).copied().unwrap_or(8) as usize;
+    let seed = args.get(2).copied().unwrap_or(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let unit = Uniform::new(0.0, 1.0).expect("a valid range");
+    let robust = search_robust_cases();
     let mut best_x = get(&base);
-    let (mut best_s, info) = score(&base, pid_peak);
+    let (mut best_s, info) = score(&base, pid_peak, &robust);
     println!("start: score {best_s:.3} {info}");
     for round in 0..rounds {
         let cands: Vec<Vec<f64>> = (0..batch)
@@ -230,7 +413,7 @@ fn main() {
             .collect();
         let scored: Vec<(f64, String)> = cands
             .par_iter()
-            .map(|x| score(&set(&base, x), pid_peak))
+            .map(|x| score(&set(&base, x), pid_peak, &robust))
             .collect();
         for (i, (s, info)) in scored.iter().enumerate() {
             println!("round {round} cand {i}: score {s:.3} {info}");
