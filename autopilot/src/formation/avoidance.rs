@@ -1,7 +1,7 @@
 //! The collision-avoidance layer: potential-field repulsion between vehicles closer than a
 //! minimum separation, with neighbours found through a spatial grid (not O(N²)).
 
-use super::Reference;
+use super::{Reference, VehicleFix};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -14,17 +14,17 @@ pub struct Avoidance {
     pub enabled: bool,
     /// Distance below which two vehicles push each other's commands apart, m.
     pub min_separation: f64,
-    /// Fraction of the intrusion a command is moved per neighbour (1 moves it back to the
-    /// edge of the shell, split between the two).
+    /// Fraction of the intrusion each of the two commands is moved back (1: each is
+    /// commanded as far out as the other is inside the shell).
     pub gain: f64,
 }
 
 impl Default for Avoidance {
-    /// 1.5 m shell (about two and a half rotor spans of the X-4), full gain.
+    /// 2 m shell (about three rotor spans of the X-4, with room for the vehicles' lag), full gain.
     fn default() -> Self {
         Avoidance {
             enabled: true,
-            min_separation: 1.5,
+            min_separation: 2.0,
             gain: 1.0,
         }
     }
@@ -95,32 +95,39 @@ impl SpatialGrid {
 }
 
 impl Avoidance {
-    /// Moves each command away from every other vehicle measured within the shell: by
-    /// `gain`·(d_min − r)/2 along the line between them, so that two intruding vehicles
-    /// are commanded back to the shell's edge. Commands of vehicles far apart are untouched.
-    pub fn apply(
-        &self,
-        positions: &[Vector3<f64>],
-        grid: &mut SpatialGrid,
-        commands: &mut [Reference],
-    ) {
+    /// Pushes each command away from every other vehicle measured within the shell.
+    ///
+    /// The offset from neighbour j is o = gain·(d_min − r)·r̂ (r̂ from j to this vehicle).
+    /// While the two close in, half their measured closing speed is also added to the
+    /// velocity feed-forward, away from each other: a slow position loop alone reacts too
+    /// late to two vehicles closing at 2 m/s. The velocity term acts only while they close
+    /// (feeding back the full relative velocity both ways would make a loop of gain one with
+    /// the vehicles' own motion). Vehicles farther apart than d_min are untouched.
+    pub fn apply(&self, fixes: &[VehicleFix], grid: &mut SpatialGrid, commands: &mut [Reference]) {
         if !self.enabled || self.min_separation <= 0.0 {
             return;
         }
         let d = self.min_separation;
-        grid.rebuild(positions.iter().copied(), d);
-        for (i, (p, c)) in positions.iter().zip(commands.iter_mut()).enumerate() {
-            let mut push = Vector3::zeros();
-            grid.near(p, |j| {
-                if j != i {
-                    let r = p - positions[j];
-                    let dist = r.norm();
-                    if dist < d && dist > 1e-9 {
-                        push += r * (0.5 * self.gain * (d - dist) / dist);
-                    }
+        grid.rebuild(fixes.iter().map(|f| f.position), d);
+        for (i, (me, c)) in fixes.iter().zip(commands.iter_mut()).enumerate() {
+            let (mut push, mut rate) = (Vector3::zeros(), Vector3::zeros());
+            grid.near(&me.position, |j| {
+                if j == i {
+                    return;
                 }
+                let r = me.position - fixes[j].position;
+                let dist = r.norm();
+                if dist >= d || dist < 1e-9 {
+                    return;
+                }
+                let n = r / dist;
+                // Closing speed along the line between them (positive when approaching).
+                let closing = -n.dot(&(me.velocity - fixes[j].velocity));
+                push += n * (self.gain * (d - dist));
+                rate += n * (0.5 * self.gain * closing.max(0.0));
             });
             c.position += push;
+            c.velocity += rate;
         }
     }
 }
@@ -160,17 +167,35 @@ mod tests {
 
     #[test]
     fn two_intruders_are_commanded_back_to_the_shell() {
-        let pos = vec![
+        let pos = [
             Vector3::new(0.0, 0.0, -2.0),
             Vector3::new(1.0, 0.0, -2.0),
             Vector3::new(9.0, 0.0, -2.0),
         ];
+        // vehicles 0 and 1 close at 1 m/s
+        let vel = [
+            Vector3::new(0.5, 0.0, 0.0),
+            Vector3::new(-0.5, 0.0, 0.0),
+            Vector3::zeros(),
+        ];
+        let fixes: Vec<VehicleFix> = pos
+            .iter()
+            .zip(&vel)
+            .map(|(&position, &velocity)| VehicleFix { position, velocity })
+            .collect();
         let mut cmds: Vec<Reference> = pos.iter().map(|&p| Reference::hold(p)).collect();
-        Avoidance::default().apply(&pos, &mut SpatialGrid::default(), &mut cmds);
-        assert!((cmds[1].position.x - cmds[0].position.x - 1.5).abs() < 1e-12);
+        Avoidance::default().apply(&fixes, &mut SpatialGrid::default(), &mut cmds);
+        // each is commanded 1 m out (the intrusion into the 2 m shell), so 3 m apart ...
+        assert!((cmds[1].position.x - cmds[0].position.x - 3.0).abs() < 1e-12);
+        // ... and told to move apart at half the speed they close
+        assert!(
+            (cmds[0].velocity.x + 0.5).abs() < 1e-12,
+            "{}",
+            cmds[0].velocity.x
+        );
         assert_eq!(cmds[2].position, pos[2]);
         let mut off: Vec<Reference> = pos.iter().map(|&p| Reference::hold(p)).collect();
-        Avoidance::off().apply(&pos, &mut SpatialGrid::default(), &mut off);
+        Avoidance::off().apply(&fixes, &mut SpatialGrid::default(), &mut off);
         assert_eq!(off[1].position, pos[1]);
     }
 }

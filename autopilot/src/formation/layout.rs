@@ -50,6 +50,10 @@ pub struct Layout {
     pub geometry: FormationGeometry,
     /// `members[slot]` is the vehicle flying that slot; slot 0 is the leader.
     pub members: Vec<usize>,
+    /// Where the leader flies the path relative to the path as planned: zero for the first
+    /// leader; a new leader takes over the path from where it is, so nobody has to fly
+    /// through the vehicle it replaces.
+    pub path_offset: Vector3<f64>,
 }
 
 /// Everything a layout's commands depend on besides the layout itself.
@@ -77,7 +81,8 @@ impl Layout {
         let Some(&leader_vehicle) = self.members.first() else {
             return;
         };
-        let leader_cmd = inp.path.sample(inp.t);
+        let mut leader_cmd = inp.path.sample(inp.t);
+        leader_cmd.position += self.path_offset;
         let leader = &inp.fixes[leader_vehicle];
         let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), inp.heading);
         let offset = |slot: SlotIndex| turn * self.geometry.slot_offset(slot);

@@ -74,8 +74,11 @@ pub struct FormationEvent {
     pub change: FormationChange,
 }
 
-/// The fastest a vehicle is asked to fly while it moves to a new slot in a transition, m/s.
+/// The fastest a parked vehicle is asked to fly while it rejoins the formation, m/s.
 const CATCH_UP_SPEED: f64 = 6.0;
+/// The largest acceleration, relative to the formation, a transition asks of a vehicle:
+/// about 70 % of what the default tilt limit (21.7°) allows, m/s².
+const CATCH_UP_ACCEL: f64 = 1.0;
 
 /// A whole formation flight, as data.
 #[derive(Debug, Clone, PartialEq)]
@@ -137,22 +140,37 @@ impl FormationPlan {
     }
 }
 
-/// A formation flight in progress: the plan plus what it has become (layouts, who left
+/// Where a vehicle's command starts a transition from.
+#[derive(Debug, Clone, Copy)]
+enum Origin {
+    /// Its command at the change, carried along with the path from then on: it depends on
+    /// no measurement, so it cannot jump while the neighbours it used to follow move away.
+    Moving(Vector3<f64>),
+    /// A fixed point (a vehicle that is parked).
+    Fixed(Vector3<f64>),
+}
+
+/// A change being flown: the new layout is blended in over `duration` from `origins`.
+#[derive(Debug, Clone)]
+struct Transition {
+    start: f64,
+    duration: f64,
+    origins: Vec<Origin>,
+}
+
+/// A formation flight in progress: the plan plus what it has become (layout, who left
 /// where), stepped once per control step.
 #[derive(Debug, Clone)]
 pub struct Formation {
     plan: FormationPlan,
-    /// Layouts since the last completed transition, with the time each began and how long
-    /// its transition lasts; the command blends from each into the next.
-    layouts: Vec<(Layout, f64, f64)>,
+    layout: Layout,
+    transition: Option<Transition>,
     next_event: usize,
     layout_changes: usize,
     /// Where each vehicle that left the formation holds.
     parked: Vec<Option<Vector3<f64>>>,
     heading: f64,
     grid: SpatialGrid,
-    scratch: Vec<Reference>,
-    positions: Vec<Vector3<f64>>,
 }
 
 impl Formation {
@@ -162,17 +180,17 @@ impl Formation {
         let layout = Layout {
             geometry: plan.geometry,
             members: (0..n).collect(),
+            path_offset: Vector3::zeros(),
         };
         Formation {
             plan,
-            layouts: vec![(layout, f64::NEG_INFINITY, 0.0)],
+            layout,
+            transition: None,
             next_event: 0,
             layout_changes: 0,
             parked: vec![None; n],
             heading: 0.0,
             grid: SpatialGrid::default(),
-            scratch: Vec::new(),
-            positions: Vec::new(),
         }
     }
 
@@ -186,13 +204,9 @@ impl Formation {
         self.layout_changes + 1
     }
 
-    /// The layout in force (the newest one).
+    /// The layout in force.
     pub fn layout(&self) -> &Layout {
-        &self
-            .layouts
-            .last()
-            .expect("a formation always has a layout")
-            .0
+        &self.layout
     }
 
     /// Every vehicle's command at time `t` from the measured `fixes` (index order).
@@ -201,6 +215,7 @@ impl Formation {
         if fixes.is_empty() {
             return;
         }
+        self.update_heading(t);
         while let Some(ev) = self
             .plan
             .events
@@ -208,73 +223,54 @@ impl Formation {
             .copied()
             .filter(|e| t >= e.at)
         {
-            self.apply(ev.change, t, fixes);
+            self.formation_commands(t, fixes, out);
+            self.apply(ev.change, t, fixes, out);
             self.next_event += 1;
         }
-        self.update_heading(t);
-        let n = fixes.len();
-        out.resize(n, Reference::default());
-        for (v, o) in out.iter_mut().enumerate() {
-            *o = Reference::hold(
-                self.parked
-                    .get(v)
-                    .copied()
-                    .flatten()
-                    .unwrap_or(fixes[v].position),
-            );
+        self.formation_commands(t, fixes, out);
+        if self
+            .transition
+            .as_ref()
+            .is_some_and(|tr| t - tr.start >= tr.duration)
+        {
+            self.transition = None;
         }
-        let inputs = LayoutInputs {
-            t,
-            fixes,
-            path: &self.plan.path,
-            schedule: &self.plan.schedule,
-            holds: &self.plan.holds,
-            heading: self.heading,
-        };
-        // Oldest layout first, then blend each newer one in over the transition time.
-        self.layouts[0].0.commands(&inputs, out);
-        for (layout, start, duration) in self.layouts.iter().skip(1) {
-            self.scratch.clear();
-            self.scratch.extend_from_slice(out);
-            for (v, (s, fix)) in self.scratch.iter_mut().zip(fixes).enumerate() {
-                if !layout.members.contains(&v) {
-                    *s = Reference::hold(self.parked[v].unwrap_or(fix.position));
-                }
-            }
-            layout.commands(&inputs, &mut self.scratch);
-            let s = Quintic::at(t - start, *duration);
-            for (o, new) in out.iter_mut().zip(&self.scratch) {
-                *o = blend(o, new, s);
-            }
-        }
-        // Transitions that are over no longer need their predecessors.
-        while self.layouts.len() > 1 && t - self.layouts[1].1 >= self.layouts[1].2 {
-            self.layouts.remove(0);
-        }
-        self.positions.clear();
-        self.positions.extend(fixes.iter().map(|f| f.position));
-        self.plan
-            .avoidance
-            .apply(&self.positions, &mut self.grid, out);
+        self.plan.avoidance.apply(fixes, &mut self.grid, out);
     }
 
-    /// The largest distance between a member and its command in `layout` right now.
-    fn largest_gap(&self, layout: &Layout, t: f64, fixes: &[VehicleFix]) -> f64 {
-        let mut cmds: Vec<Reference> = fixes.iter().map(|f| Reference::hold(f.position)).collect();
-        let inputs = LayoutInputs {
+    /// The commands of the layout, blended from the transition's origins if one is being
+    /// flown; without the repulsion layer.
+    fn formation_commands(&self, t: f64, fixes: &[VehicleFix], out: &mut Vec<Reference>) {
+        out.clear();
+        out.extend(fixes.iter().enumerate().map(|(v, f)| {
+            Reference::hold(self.parked.get(v).copied().flatten().unwrap_or(f.position))
+        }));
+        self.layout.commands(&self.inputs(t, fixes), out);
+        if let Some(tr) = &self.transition {
+            let path = self.plan.path.sample(t);
+            let s = Quintic::at(t - tr.start, tr.duration);
+            for (o, origin) in out.iter_mut().zip(&tr.origins) {
+                let from = match *origin {
+                    Origin::Moving(offset) => Reference {
+                        position: path.position + offset,
+                        ..path
+                    },
+                    Origin::Fixed(p) => Reference::hold(p),
+                };
+                *o = blend(&from, o, s);
+            }
+        }
+    }
+
+    fn inputs<'a>(&'a self, t: f64, fixes: &'a [VehicleFix]) -> LayoutInputs<'a> {
+        LayoutInputs {
             t,
             fixes,
             path: &self.plan.path,
             schedule: &self.plan.schedule,
             holds: &self.plan.holds,
             heading: self.heading,
-        };
-        layout.commands(&inputs, &mut cmds);
-        layout
-            .members
-            .iter()
-            .map(|&v| (cmds[v].position - fixes[v].position).norm())
-            .fold(0.0, f64::max)
+        }
     }
 
     fn update_heading(&mut self, t: f64) {
@@ -286,47 +282,102 @@ impl Formation {
         }
     }
 
-    fn apply(&mut self, change: FormationChange, t: f64, fixes: &[VehicleFix]) {
-        let current = self.layout().clone();
-        let mut geometry = current.geometry;
-        let mut members = current.members.clone();
+    /// Applies `change` at `t`; `current` holds everyone's command just before it.
+    fn apply(
+        &mut self,
+        change: FormationChange,
+        t: f64,
+        fixes: &[VehicleFix],
+        current: &[Reference],
+    ) {
+        let mut geometry = self.layout.geometry;
+        let mut members = self.layout.members.clone();
+        let mut path_offset = self.layout.path_offset;
         let valid = |v: usize| v < fixes.len();
+        let path_now = self.plan.path.sample(t).position;
         match change {
             FormationChange::Geometry { geometry: g } => geometry = g,
             FormationChange::Leader { vehicle } if valid(vehicle) && members.contains(&vehicle) => {
+                // The new leader flies on from where it is commanded: the path is re-anchored.
+                path_offset = current[vehicle].position - path_now;
                 members.retain(|&m| m != vehicle);
                 members.insert(0, vehicle);
             }
             FormationChange::Join { vehicle } if valid(vehicle) && !members.contains(&vehicle) => {
-                // It keeps its parked point as the start of its blend into the new slot.
                 members.push(vehicle);
             }
             FormationChange::Leave { vehicle }
                 if members.contains(&vehicle) && members.len() > 1 =>
             {
                 members.retain(|&m| m != vehicle);
-                self.parked[vehicle] = Some(fixes[vehicle].position);
+                self.parked[vehicle] = Some(current[vehicle].position);
             }
             // A change that names no valid vehicle leaves the formation as it is.
             _ => return,
         }
+        let origins: Vec<Origin> = current
+            .iter()
+            .enumerate()
+            .map(|(v, c)| match self.parked[v] {
+                Some(p) if !members.contains(&v) || !self.layout.members.contains(&v) => {
+                    Origin::Fixed(p)
+                }
+                _ => Origin::Moving(c.position - path_now),
+            })
+            .collect();
         let members = reassign(&geometry, members, fixes, self.heading);
-        let layout = Layout { geometry, members };
-        // A vehicle far from its new slot gets longer. The quintic's peak rate is 1.875 ×
-        // its mean, and the slot keeps moving at the leader's speed V while the vehicle
-        // closes in, so the peak command speed is about 1.875·(gap + V·T)/T; keep it under
-        // CATCH_UP_SPEED.
-        let gap = self.largest_gap(&layout, t, fixes);
+        self.layout = Layout {
+            geometry,
+            members,
+            path_offset,
+        };
+        if let FormationChange::Join { vehicle } = change {
+            self.parked[vehicle] = None;
+        }
+        // A vehicle far from its new slot gets longer. Over a quintic of duration T a move
+        // of D peaks at 1.875·D/T in speed and 5.77·D/T² in acceleration: keep the
+        // acceleration relative to the formation under CATCH_UP_ACCEL. A parked vehicle
+        // also has to catch up with the formation moving on at V, so its whole command
+        // speed, about 1.875·(D + V·T)/T, is kept under CATCH_UP_SPEED.
+        let mut target = Vec::with_capacity(fixes.len());
+        self.transition = None;
+        self.formation_commands(t, fixes, &mut target);
         let v = self.plan.path.sample(t).velocity.norm();
         let margin = (CATCH_UP_SPEED - 1.875 * v).max(0.5);
-        let duration = self.plan.transition_time.max(1.875 * gap / margin);
-        self.layouts.push((layout, t, duration));
+        let mut duration = self.plan.transition_time;
+        for ((a, b), origin) in target.iter().zip(current).zip(&origins) {
+            let gap = (a.position - b.position).norm();
+            duration = duration.max((5.77 * gap / CATCH_UP_ACCEL).sqrt());
+            if let Origin::Fixed(_) = origin {
+                duration = duration.max(1.875 * gap / margin);
+            }
+        }
+        self.transition = Some(Transition {
+            start: t,
+            duration,
+            origins,
+        });
         self.layout_changes += 1;
     }
 }
 
+/// Distance from `p` to the segment from `a` to `b`.
+fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let u = if ab.norm_squared() > 0.0 {
+        ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * u - p).norm()
+}
+
+/// How close to the leader a follower's straight move to its new slot may pass, m.
+const LEADER_CLEARANCE: f64 = 1.2;
+
 /// Keeps `members[0]` as leader and gives the followers the slots around it with the least
-/// total travel from where they are measured.
+/// total travel from where they are measured, among moves that do not pass through the
+/// leader.
 fn reassign(
     geometry: &FormationGeometry,
     members: Vec<usize>,
@@ -342,9 +393,16 @@ fn reassign(
         .map(|&v| {
             (1..members.len())
                 .map(|slot| {
-                    (base + turn * geometry.slot_offset(SlotIndex::of_vehicle(slot))
-                        - fixes[v].position)
-                        .norm()
+                    let target = base + turn * geometry.slot_offset(SlotIndex::of_vehicle(slot));
+                    let from = fixes[v].position;
+                    let travel = (target - from).norm();
+                    // A move whose straight line passes through the leader is not taken
+                    // while another assignment exists.
+                    if segment_distance(&base, &from, &target) < LEADER_CLEARANCE {
+                        travel + 1e3
+                    } else {
+                        travel
+                    }
                 })
                 .collect()
         })

@@ -146,6 +146,17 @@ fn a_new_leader_and_a_new_spacing_are_flown_smoothly() {
     ];
     let mut f = Formation::new(p);
     let h = fly_ideally(&mut f, 3, 15.0);
+    for (k, w) in h.windows(2).enumerate() {
+        for v in 0..3 {
+            let d = (w[0][v].position - w[1][v].position).norm();
+            if d > 0.1 {
+                eprintln!(
+                    "jump {k} v{v} {d} {:?} -> {:?}",
+                    w[0][v].position, w[1][v].position
+                );
+            }
+        }
+    }
     // no command jumps more than a 10 m/s vehicle moves in one 10 ms step
     assert!(
         max_step(&h) < 0.1,
@@ -160,15 +171,19 @@ fn a_new_leader_and_a_new_spacing_are_flown_smoothly() {
             "pair {a}-{b}"
         );
     }
-    // the new leader flies the path
+    // the new leader flies on along the path from the slot it led from (re-anchored there)
     let path = f.plan().path.sample(15.0);
-    assert!((last[2].position - path.position).norm() < 1e-9);
+    let anchor = FormationGeometry::default().left_step();
+    // (within the 2 cm the leader moves in one 10 ms step: the event fires on the first
+    // pass of its step, with the fixes of the step before)
+    assert!((last[2].position - path.position - anchor).norm() < 0.03);
 }
 
 #[test]
-fn reassignment_takes_the_least_total_travel() {
-    // After vehicle 2 (left follower) becomes leader, the old leader (ahead) and follower 1
-    // (right) should take the right and left slots behind it the short way round.
+fn reassignment_takes_the_least_travel_that_keeps_clear_of_the_new_leader() {
+    // Vehicle 2 (left follower) becomes leader. The least total travel alone would send the
+    // old leader (ahead) to the left-rear slot straight through vehicle 2; the clear choice
+    // sends it straight back to the right-rear slot and follower 1 to the left-rear one.
     let mut p = plan(3);
     p.events = vec![FormationEvent {
         at: 6.0,
@@ -176,26 +191,21 @@ fn reassignment_takes_the_least_total_travel() {
     }];
     let mut f = Formation::new(p);
     fly_ideally(&mut f, 3, 6.5);
-    let m = &f.layout().members;
-    assert_eq!(m[0], 2);
+    assert_eq!(f.layout().members, vec![2, 0, 1]);
     let g = FormationGeometry::default();
-    let lead = f.plan().path.sample(6.0).position + g.left_step();
-    let old_leader = f.plan().path.sample(6.0).position;
-    let old_f1 = f.plan().path.sample(6.0).position + g.right_step();
-    let cost = |v1: Vector3<f64>, v2: Vector3<f64>| {
-        (lead + g.right_step() - v1).norm() + (lead + g.left_step() - v2).norm()
+    let lead = g.left_step();
+    let (old_leader, old_f1) = (Vector3::zeros(), g.right_step());
+    let (right, left) = (lead + g.right_step(), lead + g.left_step());
+    let clear = |a: Vector3<f64>, b: Vector3<f64>| {
+        let ab = b - a;
+        let u = ((lead - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+        (a + ab * u - lead).norm()
     };
-    let chosen = if m[1] == 0 {
-        cost(old_leader, old_f1)
-    } else {
-        cost(old_f1, old_leader)
-    };
-    let other = if m[1] == 0 {
-        cost(old_f1, old_leader)
-    } else {
-        cost(old_leader, old_f1)
-    };
-    assert!(chosen <= other + 1e-12);
+    assert!(clear(old_leader, right) >= 1.2 && clear(old_f1, left) >= 1.2);
+    assert!(
+        clear(old_leader, left) < 1e-9,
+        "the rejected move really goes through the leader"
+    );
 }
 
 #[test]

@@ -32,7 +32,7 @@ pub const BUILTIN: [(&str, &str); 6] = [
     ),
     (
         "reconfigure",
-        "the `paper` flight, leader handed to follower 2 at 6 s, spacing 3 → 4 m at 8 s; 15 s",
+        "`paper-nofault`, leader handed to follower 2 at 6 s, spacing 3 → 4 m at 8 s; 15 s",
     ),
 ];
 
@@ -179,7 +179,8 @@ fn formation_commands(
     }
 }
 
-/// Issue 4's reconfiguration: `paper`, then follower 2 leads from 6 s and the spacing
+/// Issue 4's reconfiguration: the `paper` flight (its wind, without the motor fault, so
+/// the figures measure the reconfiguration), then follower 2 leads from 6 s and the spacing
 /// grows to 4 m from 8 s; 15 s long, the repulsion layer on.
 fn reconfigure() -> Scenario {
     let wider = FormationGeometry {
@@ -205,7 +206,7 @@ fn reconfigure() -> Scenario {
             ],
         ),
         metric_window: [12.0, 15.0],
-        ..paper(true)
+        ..paper(false)
     }
 }
 

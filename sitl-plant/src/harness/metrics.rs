@@ -1,7 +1,7 @@
 //! The figures of merit of a run, accumulated step by step: tracking error per vehicle,
 //! separation error per neighbour pair, torque saturation, tilt, fault recovery.
 
-use autopilot::formation::SlotIndex;
+use autopilot::formation::{SlotIndex, SpatialGrid};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -81,6 +81,33 @@ pub struct PairMetrics {
     pub error: WindowStat,
 }
 
+/// How the separations settled after the formation was rebuilt in flight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LayoutChange {
+    /// When the change happened, s.
+    pub at: f64,
+    /// Time from the change until every neighbour separation was last outside
+    /// [`SETTLED_SEPARATION`] of its new nominal distance, s (until the next change or the
+    /// end of the run).
+    pub separations_settle_s: f64,
+    /// Whether they were inside the band at the end of that period.
+    pub settled: bool,
+}
+
+/// The band a separation must be inside to count as settled, m.
+pub const SETTLED_SEPARATION: f64 = 0.2;
+
+/// The closest two vehicles came during the run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ClosestApproach {
+    /// When, s.
+    pub t: f64,
+    /// The two vehicles.
+    pub pair: (usize, usize),
+    /// Their distance, m.
+    pub distance: f64,
+}
+
 /// Neighbour pairs of a triangular formation of `n` vehicles: every edge of the lattice
 /// (each pair at distance d), which for three vehicles is all three pairs. O(n).
 pub fn neighbour_pairs(n: usize) -> Vec<(usize, usize)> {
@@ -139,6 +166,13 @@ pub struct MetricsRecorder {
     pairs: Vec<PairMetrics>,
     /// Indices into `pairs` scored at this step.
     active: Vec<usize>,
+    /// Changes of the layout after the first, with their settling.
+    pub changes: Vec<LayoutChange>,
+    /// The closest approach of any two vehicles so far (checked every 10 ms).
+    pub closest: Option<ClosestApproach>,
+    layouts_seen: usize,
+    grid: SpatialGrid,
+    steps: u64,
 }
 
 impl MetricsRecorder {
@@ -161,12 +195,25 @@ impl MetricsRecorder {
             vehicles,
             pairs: Vec::new(),
             active: Vec::new(),
+            changes: Vec::new(),
+            closest: None,
+            layouts_seen: 0,
+            grid: SpatialGrid::default(),
+            steps: 0,
         }
     }
 
     /// The neighbour pairs scored from now on, each with its nominal distance (they change
     /// when the formation is rebuilt in flight). A pair scored before keeps its figures.
-    pub fn set_pairs(&mut self, pairs: impl Iterator<Item = (usize, usize, f64)>) {
+    pub fn set_pairs(&mut self, t: f64, pairs: impl Iterator<Item = (usize, usize, f64)>) {
+        self.layouts_seen += 1;
+        if self.layouts_seen > 1 {
+            self.changes.push(LayoutChange {
+                at: t,
+                separations_settle_s: 0.0,
+                settled: true,
+            });
+        }
         self.active.clear();
         for (a, b, nominal) in pairs {
             let pair = (a.min(b), a.max(b));
@@ -232,15 +279,56 @@ impl MetricsRecorder {
                 }
             }
         }
-        if in_window {
-            for &i in &self.active {
-                let p = &mut self.pairs[i];
-                let d = (samples[p.pair.0].position - samples[p.pair.1].position).norm();
-                p.error.add((d - p.nominal).abs());
+        let mut all_settled = true;
+        for &i in &self.active {
+            let p = &mut self.pairs[i];
+            let d = (samples[p.pair.0].position - samples[p.pair.1].position).norm();
+            let e = (d - p.nominal).abs();
+            all_settled &= e <= SETTLED_SEPARATION;
+            if in_window {
+                p.error.add(e);
             }
         }
+        if let Some(c) = self.changes.last_mut() {
+            c.settled = all_settled;
+            if !all_settled {
+                c.separations_settle_s = t - c.at;
+            }
+        }
+        if self.steps.is_multiple_of(10) && samples.len() > 1 {
+            self.closest_approach(t, samples);
+        }
+        self.steps += 1;
     }
 }
+
+impl MetricsRecorder {
+    /// Updates the closest approach with this step's positions, through a spatial grid so
+    /// large swarms cost O(N): only pairs nearer than [`CLOSE_RANGE`] are examined.
+    fn closest_approach(&mut self, t: f64, samples: &[MetricSample]) {
+        self.grid
+            .rebuild(samples.iter().map(|s| s.position), CLOSE_RANGE);
+        let mut best = self.closest;
+        for (i, s) in samples.iter().enumerate() {
+            self.grid.near(&s.position, |j| {
+                if j > i {
+                    let d = (s.position - samples[j].position).norm();
+                    if d < CLOSE_RANGE && best.is_none_or(|b| d < b.distance) {
+                        best = Some(ClosestApproach {
+                            t,
+                            pair: (i, j),
+                            distance: d,
+                        });
+                    }
+                }
+            });
+        }
+        self.closest = best;
+    }
+}
+
+/// Pairs farther apart than this are not tracked for the closest approach, m.
+pub const CLOSE_RANGE: f64 = 2.5;
 
 #[cfg(test)]
 mod tests {

@@ -10,7 +10,9 @@
 
 use super::commands::{Command, CommandSource};
 use super::log::{COLUMNS, Row, col};
-use super::metrics::{MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics};
+use super::metrics::{
+    ClosestApproach, LayoutChange, MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics,
+};
 use super::scenario::Scenario;
 use super::world::{SimAgent, StepOutcome};
 use autopilot::control::{
@@ -105,6 +107,10 @@ pub struct Summary {
     pub per_vehicle: Vec<VehicleMetrics>,
     /// Separation errors of neighbour pairs.
     pub separations: Vec<PairMetrics>,
+    /// Changes of the formation in flight and how the separations settled after each.
+    pub layout_changes: Vec<LayoutChange>,
+    /// The closest any two vehicles came (within 2.5 m; none if never), checked every 10 ms.
+    pub closest_approach: Option<ClosestApproach>,
     /// Vehicles that crashed on the ground, with time (s), speed (m/s) and tilt (deg).
     pub crashes: Vec<(usize, f64, f64, f64)>,
     /// CPU time of the simulation itself (physics, control, formation), without output, s.
@@ -230,7 +236,7 @@ pub fn run(
         }
         if source.layout_version() != layout_version {
             layout_version = source.layout_version();
-            metrics.set_pairs(source.neighbour_pairs().into_iter());
+            metrics.set_pairs(t, source.neighbour_pairs().into_iter());
         }
         metrics.observe(t, &samples);
         if k.is_multiple_of(100) {
@@ -248,6 +254,8 @@ pub fn run(
         vehicles: n,
         metric_window: [window.0, window.1],
         separations: metrics.scored_pairs(),
+        layout_changes: metrics.changes.clone(),
+        closest_approach: metrics.closest,
         per_vehicle: metrics.vehicles,
         crashes: agents
             .iter()

@@ -17,13 +17,18 @@ pub fn sweep(opts: &RunOptions, out: &Path) -> Result<(), CliError> {
         rayon::current_num_threads()
     );
     let results = score(&cases, &run_all(&cases, opts));
-    println!(
+    say!(
         "robustness matrix, {:?} controller, typical sensor noise",
         opts.controller
     );
-    println!(
+    say!(
         "{:<12} {:>6} {:>6} {:>18} {:>14} {:>8}",
-        "group", "cases", "pass", "worst RMS (m)", "worst tilt", "ground"
+        "group",
+        "cases",
+        "pass",
+        "worst RMS (m)",
+        "worst tilt",
+        "ground"
     );
     for group in ["hover m", "hover Dryden", "step m", "step Dryden"] {
         let rows: Vec<_> = results
@@ -37,7 +42,7 @@ pub fn sweep(opts: &RunOptions, out: &Path) -> Result<(), CliError> {
         } else {
             group.to_string()
         };
-        println!(
+        say!(
             "{:<18} {:>6} {:>6} {:>12.3} {:>13.1}° {:>8}",
             label,
             rows.len(),
@@ -48,15 +53,18 @@ pub fn sweep(opts: &RunOptions, out: &Path) -> Result<(), CliError> {
         );
     }
     let failed: Vec<_> = results.iter().filter(|r| !r.pass).collect();
-    println!(
+    say!(
         "{} of {} cases pass (no tilt beyond {TUMBLE_TILT_DEG}°, no ground contact after take-off, RMS ≤ {MAX_TRACKING_RMS} m after 2.5 s)",
         results.len() - failed.len(),
         results.len()
     );
     for r in failed.iter().take(20) {
-        println!(
+        say!(
             "  FAIL {}: RMS {:.3} m, tilt {:.1}°, ground contact {}",
-            r.name, r.tracking_rms, r.max_tilt_deg, r.ground_contact
+            r.name,
+            r.tracking_rms,
+            r.max_tilt_deg,
+            r.ground_contact
         );
     }
     std::fs::create_dir_all(out)?;
@@ -65,7 +73,7 @@ pub fn sweep(opts: &RunOptions, out: &Path) -> Result<(), CliError> {
         serde_json::to_string_pretty(&results)?,
     )
     .context("writing sweep.json")?;
-    println!("cases in {}", out.join("sweep.json").display());
+    say!("cases in {}", out.join("sweep.json").display());
     Ok(())
 }
 
@@ -86,18 +94,19 @@ pub fn seeds(scenario: &Scenario, n: u64, opts: &RunOptions, out: &Path) -> Resu
         rayon::current_num_threads()
     );
     let runs: Vec<Summary> = run_all(&cases, opts);
-    println!(
+    say!(
         "{} with {:?}, {n} seeds of Dryden light turbulence over the scenario's wind",
-        scenario.name, opts.controller
+        scenario.name,
+        opts.controller
     );
-    println!(
+    say!(
         "window t ∈ [{}, {}] s",
-        runs[0].metric_window[0], runs[0].metric_window[1]
+        runs[0].metric_window[0],
+        runs[0].metric_window[1]
     );
-    println!("{:<36} {:>10} {:>10}", "figure", "mean", "worst");
-    let row = |label: String, (mean, worst): (f64, f64)| {
-        println!("{label:<36} {mean:>10.4} {worst:>10.4}")
-    };
+    say!("{:<36} {:>10} {:>10}", "figure", "mean", "worst");
+    let row =
+        |label: String, (mean, worst): (f64, f64)| say!("{label:<36} {mean:>10.4} {worst:>10.4}");
     for v in 0..scenario.vehicles.min(12) {
         row(
             format!("vehicle {v} RMS |p − p_c| (m)"),
@@ -138,13 +147,13 @@ pub fn seeds(scenario: &Scenario, n: u64, opts: &RunOptions, out: &Path) -> Resu
         .iter()
         .filter(|r| r.per_vehicle.iter().any(|v| v.tumbled_at.is_some()))
         .count();
-    println!("runs with a tumble: {tumbles} of {n}");
+    say!("runs with a tumble: {tumbles} of {n}");
     std::fs::create_dir_all(out)?;
     std::fs::write(
         out.join("monte-carlo.json"),
         serde_json::to_string_pretty(&runs)?,
     )
     .context("writing monte-carlo.json")?;
-    println!("runs in {}", out.join("monte-carlo.json").display());
+    say!("runs in {}", out.join("monte-carlo.json").display());
     Ok(())
 }

@@ -1,5 +1,13 @@
 //! `x4`: the X-4 formation simulator (headless, `x4 sim`) and, later, the SITL swarm.
 
+/// `println!` that ignores a closed stdout (`x4 sim | head` must not panic).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 mod batch;
 mod sim;
 mod sitl;

@@ -127,7 +127,7 @@ fn load(args: &SimArgs) -> Result<Scenario, CliError> {
 pub fn main(args: SimArgs) -> Result<(), CliError> {
     if args.list {
         for (name, about) in BUILTIN {
-            println!("{name:<15} {about}");
+            say!("{name:<15} {about}");
         }
         return Ok(());
     }
@@ -236,31 +236,43 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
 }
 
 fn print_summary(s: &sitl_plant::harness::Summary, out: &Path) {
-    println!(
+    say!(
         "{} with {} — {} vehicles, {} s at dt {} s",
-        s.scenario, s.controller, s.vehicles, s.duration, s.dt
+        s.scenario,
+        s.controller,
+        s.vehicles,
+        s.duration,
+        s.dt
     );
-    println!(
+    say!(
         "position error over t ∈ [{}, {}] s:",
-        s.metric_window[0], s.metric_window[1]
+        s.metric_window[0],
+        s.metric_window[1]
     );
     for v in s.per_vehicle.iter().take(12) {
         let tumble = v
             .tumbled_at
             .map(|t| format!("  TUMBLED at {t:.2} s"))
             .unwrap_or_default();
-        println!(
+        say!(
             "  vehicle {:>3}: RMS {:.4} m, max {:.4} m, torque at limit {:.2} s{}",
-            v.vehicle, v.position_error.rms, v.position_error.max, v.torque_saturation_time, tumble
+            v.vehicle,
+            v.position_error.rms,
+            v.position_error.max,
+            v.torque_saturation_time,
+            tumble
         );
     }
     for p in s.separations.iter().take(12) {
-        println!(
+        say!(
             "  separation {}–{}: RMS error {:.4} m, max {:.4} m",
-            p.pair.0, p.pair.1, p.error.rms, p.error.max
+            p.pair.0,
+            p.pair.1,
+            p.error.rms,
+            p.error.max
         );
     }
-    println!(
+    say!(
         "simulation CPU {:.3} s ({:.0} vehicle-s per CPU-s), wall {:.2} s; output in {}",
         s.cpu_time_s,
         s.vehicle_seconds_per_cpu_second,
