@@ -109,20 +109,32 @@ impl Layout {
                         col: slot.col - 1,
                     }
                     .vehicle()];
+                    let mut r = anti_collision(
+                        &inp.fixes[front],
+                        &inp.fixes[lateral],
+                        turn * self.geometry.left_step(),
+                        self.geometry.spacing,
+                        leader,
+                        leader_cmd.acceleration,
+                    );
+                    // Each Anti-Collision slot follows vehicles that follow others: down a
+                    // long row their errors would add up (string instability). The slot is
+                    // kept within ANTI_COLLISION_REACH of where the leader alone puts it.
+                    let nominal = leader.position + offset(slot);
+                    let away = r.position - nominal;
+                    if away.norm() > ANTI_COLLISION_REACH {
+                        r.position = nominal + away * (ANTI_COLLISION_REACH / away.norm());
+                    }
                     (
-                        anti_collision(
-                            &inp.fixes[front],
-                            &inp.fixes[lateral],
-                            turn * self.geometry.left_step(),
-                            self.geometry.spacing,
-                            leader,
-                            leader_cmd.acceleration,
-                        ),
+                        r,
                         inp.schedule.anti_collision_hold,
                         inp.schedule.anti_collision_blend,
                     )
                 }
             };
+            // Deep rows of a large triangle climb far: their entry lasts long enough that
+            // the quintic's peak climb rate stays under ENTRY_CLIMB_SPEED.
+            let entry = entry.max(entry_time(&self.geometry, inp.path, slot));
             out[v] = blend(
                 &Reference::hold(inp.holds[v]),
                 &slot_ref,
@@ -130,6 +142,20 @@ impl Layout {
             );
         }
     }
+}
+
+/// How far an Anti-Collision slot may move from its leader-relative place to keep its
+/// distance from the neighbours it follows, m.
+pub const ANTI_COLLISION_REACH: f64 = 0.75;
+
+/// The fastest climb a follower's slot entry asks for, m/s (the chapter's followers, 3 m up,
+/// are under it with their own blend times).
+pub const ENTRY_CLIMB_SPEED: f64 = 2.5;
+
+/// How long the entry of slot `slot` into a formation on `path` lasts at least, s (see
+/// [`ENTRY_CLIMB_SPEED`]).
+pub fn entry_time(geometry: &FormationGeometry, path: &LeaderPath, slot: SlotIndex) -> f64 {
+    1.875 * (geometry.slot_offset(slot).z.abs() + path.cruise_altitude()) / ENTRY_CLIMB_SPEED
 }
 
 /// Convex blend from reference `a` into reference `b` as `s` goes from 0 to 1, with exact

@@ -27,7 +27,7 @@ mod plan_tests;
 pub use assignment::least_cost_assignment;
 pub use avoidance::{Avoidance, SpatialGrid};
 pub use geometry::{FormationGeometry, SlotIndex};
-pub use layout::{FrameAlign, Layout, LayoutInputs, Role, blend};
+pub use layout::{ENTRY_CLIMB_SPEED, FrameAlign, Layout, LayoutInputs, Role, blend, entry_time};
 pub use path::{LeaderPath, SinusoidPath};
 pub use plan::{Formation, FormationChange, FormationEvent, FormationPlan, StartSchedule};
 pub use smoothstep::Quintic;

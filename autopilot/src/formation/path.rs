@@ -82,6 +82,14 @@ pub enum LeaderPath {
 }
 
 impl LeaderPath {
+    /// The altitude the leader climbs to, m.
+    pub fn cruise_altitude(&self) -> f64 {
+        match self {
+            LeaderPath::Sinusoid(p) => p.altitude,
+            LeaderPath::Hover { altitude, .. } => *altitude,
+        }
+    }
+
     /// The leader's command at time `t` (s) since the start of the scenario.
     pub fn sample(&self, t: f64) -> Reference {
         match self {

@@ -8,7 +8,7 @@ use crate::physics::VehicleParams;
 use autopilot::control::Tuning;
 use autopilot::formation::{
     Avoidance, FormationChange, FormationEvent, FormationGeometry, FrameAlign, LeaderPath,
-    SinusoidPath, StartSchedule,
+    SinusoidPath, SlotIndex, StartSchedule, entry_time,
 };
 
 /// Names accepted by `x4 sim`, with a line about each.
@@ -50,6 +50,15 @@ pub fn builtin(name: &str, vehicles: Option<usize>) -> Option<Scenario> {
             s.vehicles = vehicles.unwrap_or(3);
             s.commands =
                 formation_commands(SinusoidPath::default(), Avoidance::default(), Vec::new());
+            // A large triangle's deepest row climbs far (rows step up by h): the flight lasts
+            // until its entry is over plus 3 s, at least the chapter's 10 s, and is scored
+            // over its last 2 s.
+            let last = SlotIndex::of_vehicle(s.vehicles - 1);
+            let path = LeaderPath::Sinusoid(SinusoidPath::default());
+            let entry = StartSchedule::default().anti_collision_hold
+                + entry_time(&FormationGeometry::default(), &path, last);
+            s.duration = (entry + 3.0).max(10.0).ceil();
+            s.metric_window = [s.duration - 2.0, s.duration];
             Some(s)
         }
         "reconfigure" => Some(reconfigure()),
