@@ -146,17 +146,6 @@ fn a_new_leader_and_a_new_spacing_are_flown_smoothly() {
     ];
     let mut f = Formation::new(p);
     let h = fly_ideally(&mut f, 3, 15.0);
-    for (k, w) in h.windows(2).enumerate() {
-        for v in 0..3 {
-            let d = (w[0][v].position - w[1][v].position).norm();
-            if d > 0.1 {
-                eprintln!(
-                    "jump {k} v{v} {d} {:?} -> {:?}",
-                    w[0][v].position, w[1][v].position
-                );
-            }
-        }
-    }
     // no command jumps more than a 10 m/s vehicle moves in one 10 ms step
     assert!(
         max_step(&h) < 0.1,
