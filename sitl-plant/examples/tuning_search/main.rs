@@ -24,7 +24,10 @@
 //! seeds of issue 4. `--from FILE` starts from a JSON file `{"tuning": …, "blends": [T1, T2]}`
 //! as the search prints it; without it the start is `Tuning::default()` (or, with `--recipe`,
 //! `Tuning::recipe_round2()`) and the formation's default blends; `NAME=VALUE` arguments (names
-//! as in `NAMES`) override single values of the start.
+//! as in `NAMES`) override single values of the start. `issue4-candidate.json` next to this file
+//! is the best of a 100-round search (seed 5) scored on both issues: it meets issue 4's nominal
+//! paper-nofault figures and keeps the formation in 26 of 28 robustness cases, but misses issue
+//! 3's gust ratio (peak 0.246 m against 0.219 m), so it is not the default; continue from it.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
