@@ -103,6 +103,7 @@ pub fn fly(s: &Scenario, kind: ControllerKind, seed: u64) -> PaperRun {
         controller: kind,
         seed,
         log_every: 1,
+        ..RunOptions::default()
     };
     let sum: Summary = run(s, &opts, &mut sink, &NoClock).expect("a valid built-in scenario");
     let mean = |(a, n): (f64, usize)| a / n.max(1) as f64;
@@ -284,6 +285,7 @@ pub fn trace(rc: &RobustCase, c: &super::Candidate, vehicle: usize) {
         controller: ControllerKind::Smdo,
         seed,
         log_every: 100,
+        ..RunOptions::default()
     };
     run(&s, &opts, &mut sink, &NoClock).expect("a valid scenario");
     for r in &sink.rows[vehicle] {
