@@ -152,13 +152,14 @@ pub fn vehicle_figures(dir: &Path, i: usize, name: &str, rows: &[Row]) -> Figure
             .collect()
     };
     let title = |what: &str| format!("{name}: {what}");
+    let t6c = title("commanded motor torques");
     let (t1, t2, t3, t4, t5, t6, t7, t8) = (
         title("position (altitude = −z), NED"),
         title("position error p − p_c"),
         title("ground velocity"),
         title("body angular velocity"),
         title("rotor speeds"),
-        title("applied motor torques"),
+        title("applied motor torques (after limits and faults)"),
         title("translation SMDO auxiliary variable s"),
         title("translation SMDO disturbance estimate v̂"),
     );
@@ -237,6 +238,21 @@ pub fn vehicle_figures(dir: &Path, i: usize, name: &str, rows: &[Row]) -> Figure
                 y_label: "N·m",
                 series: (0..4)
                     .map(|k| ts(rows, ["τ1", "τ2", "τ3", "τ4"][k], col("tau1") + k, 1.0))
+                    .collect(),
+            },
+            Panel {
+                title: &t6c,
+                x_label: t,
+                y_label: "N·m",
+                series: (0..4)
+                    .map(|k| {
+                        ts(
+                            rows,
+                            ["τc1", "τc2", "τc3", "τc4"][k],
+                            col("tau_c1") + k,
+                            1.0,
+                        )
+                    })
                     .collect(),
             },
         ],
