@@ -7,6 +7,12 @@
 //! sampled and the plant integrates one RK4 step. Nothing here reads a clock except the
 //! injected [`CpuClock`], which only measures, so the same scenario and seed give the same
 //! trajectory bit for bit.
+//!
+//! With [`RunOptions::threads`] above one, the per-vehicle part of a step (controller,
+//! wind, plant, the next sensor sample, the row) runs on a rayon pool. Every vehicle's
+//! work reads only its own state and its own command (the formation's commands are
+//! computed once per step, serially, before it), and rows and metrics are handed on in
+//! vehicle order afterwards, so a parallel run is bit-for-bit the serial one.
 
 use super::commands::{Command, CommandSource};
 use super::log::{COLUMNS, Row, col};
@@ -19,15 +25,23 @@ use autopilot::control::{
     AirframeModel, ControllerDiagnostics, ControllerKind, FlightController, Setpoint,
 };
 use autopilot::formation::{Reference, VehicleFix};
-use autopilot::hal::TimeUs;
+use autopilot::hal::{SensorFrame, TimeUs};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Duration;
 
 /// Measures the CPU time the loop spends, so output writing can be told apart from
 /// simulation. Injected so the loop itself stays free of clocks.
 pub trait CpuClock {
-    /// CPU time used so far by the calling thread.
+    /// CPU time used so far (by the calling thread, or by the process when the run
+    /// steps vehicles on several threads).
     fn now(&self) -> Duration;
+
+    /// Wall-clock time since some fixed instant, so a parallel run's speed-up can be told
+    /// from its CPU cost; zero for clocks that do not keep it.
+    fn wall(&self) -> Duration {
+        Duration::ZERO
+    }
 }
 
 /// A clock that never moves: for tests and callers that do not time.
@@ -74,6 +88,10 @@ pub struct RunOptions {
     pub seed: u64,
     /// Log every `log_every`-th step (1 logs all).
     pub log_every: usize,
+    /// Threads that step the vehicles within each step (0 or 1: serial, on the calling
+    /// thread). Opt-in because a large swarm is the only case where it pays: the results
+    /// are bit-for-bit the serial ones either way.
+    pub threads: usize,
 }
 
 impl Default for RunOptions {
@@ -82,6 +100,7 @@ impl Default for RunOptions {
             controller: ControllerKind::Smdo,
             seed: 0,
             log_every: 1,
+            threads: 1,
         }
     }
 }
@@ -119,6 +138,13 @@ pub struct Summary {
     pub output_cpu_time_s: f64,
     /// Simulated vehicle-seconds per CPU-second of simulation.
     pub vehicle_seconds_per_cpu_second: f64,
+    /// Threads that stepped the vehicles (1: serial).
+    pub threads: usize,
+    /// Wall-clock time of the simulation itself, without output, s (0 if the clock keeps
+    /// no wall time): with `cpu_time_s`, what the parallel stepping bought.
+    pub sim_wall_time_s: f64,
+    /// Simulated vehicle-seconds per wall-clock second of simulation (0 without a wall clock).
+    pub vehicle_seconds_per_wall_second: f64,
     /// Wall-clock time of the whole command, s (filled in by the caller).
     pub wall_time_s: f64,
 }
@@ -134,12 +160,67 @@ pub enum RunError {
     Output(#[from] std::io::Error),
 }
 
+/// One vehicle of the run with everything its part of a step reads and writes, so that
+/// part touches nothing shared and can run on any thread.
 struct Agent {
     world: SimAgent,
     controller: FlightController,
+    /// The sensor frame of the coming step (sampled at the end of the previous one).
+    frame: SensorFrame,
+    /// What the metrics take of this step.
+    sample: MetricSample,
+    /// This step's log row (filled only on logged steps).
+    row: Row,
 }
 
+impl Agent {
+    /// The vehicle's part of step `time`: control on the frame sampled before, wind and
+    /// plant, the metric sample, the log row if `log_now`, and the frame of the next step
+    /// at `next` (none after the last step).
+    fn advance(&mut self, c: &Command, time: TimeUs, dt: f64, log_now: bool, next: Option<TimeUs>) {
+        let setpoint = Setpoint {
+            position: c.reference.position,
+            velocity: c.reference.velocity,
+            acceleration: c.reference.acceleration,
+            yaw: c.yaw,
+        };
+        let motor = self.controller.update(&self.frame, &setpoint);
+        let step = self.world.step(&motor, time, dt);
+        let p = self.world.body.params();
+        self.sample = MetricSample {
+            position: step.state.position,
+            command: c.reference.position,
+            reference: self.controller.diagnostics().reference.position,
+            on_ground: step.grounded,
+            tilt: step.state.tilt(),
+            torque_at_limit: step.applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
+                tc >= p.torque_max - 1e-12 || tc <= p.torque_min + 1e-12 || ta.is_nan()
+            }),
+        };
+        if log_now {
+            fill_row(
+                &mut self.row,
+                &StepView {
+                    t: time.as_secs_f64(),
+                    step: &step,
+                    setpoint: &setpoint,
+                },
+                self.controller.diagnostics(),
+            );
+        }
+        if let Some(next) = next {
+            self.frame = self.world.sense(next);
+        }
+    }
+}
+
+/// Below this many vehicles per task a pool thread's hand-over costs more than the work.
+const MIN_VEHICLES_PER_TASK: usize = 8;
+
 /// Runs `scenario` to its end, handing rows to `sink`, and returns the summary.
+///
+/// # Panics
+/// If `opts.threads` > 1 and the thread pool cannot be built (the OS refuses threads).
 pub fn run(
     scenario: &Scenario,
     opts: &RunOptions,
@@ -147,6 +228,22 @@ pub fn run(
     clock: &dyn CpuClock,
 ) -> Result<Summary, RunError> {
     scenario.validate("scenario")?;
+    let pool = (opts.threads > 1).then(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(opts.threads)
+            .build()
+            .expect("building the stepping thread pool")
+    });
+    run_loop(scenario, opts, sink, clock, pool.as_ref())
+}
+
+fn run_loop(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    sink: &mut dyn RowSink,
+    clock: &dyn CpuClock,
+    pool: Option<&rayon::ThreadPool>,
+) -> Result<Summary, RunError> {
     let n = scenario.vehicles;
     let dt = scenario.dt;
     let dt_us = TimeUs::from_secs_f64(dt);
@@ -157,9 +254,23 @@ pub fn run(
     let mut agents: Vec<Agent> = starts
         .iter()
         .enumerate()
-        .map(|(i, &p)| Agent {
-            world: SimAgent::new(scenario, i, p, opts.seed),
-            controller: FlightController::new(opts.controller, &model, &tuning, dt),
+        .map(|(i, &p)| {
+            let mut world = SimAgent::new(scenario, i, p, opts.seed);
+            let frame = world.sense(TimeUs::ZERO);
+            Agent {
+                world,
+                controller: FlightController::new(opts.controller, &model, &tuning, dt),
+                frame,
+                sample: MetricSample {
+                    position: p,
+                    command: p,
+                    reference: p,
+                    on_ground: true,
+                    tilt: 0.0,
+                    torque_at_limit: false,
+                },
+                row: [0.0; COLUMNS.len()],
+            }
         })
         .collect();
     let faults: Vec<(usize, f64)> = scenario
@@ -179,61 +290,43 @@ pub fn run(
         Vec::<Command>::with_capacity(n),
     );
     let mut samples = Vec::with_capacity(n);
-    let mut frames = Vec::with_capacity(n);
-    let mut row: Row = [0.0; COLUMNS.len()];
     let every = opts.log_every.max(1) as u64;
-    let (start, mut output) = (clock.now(), Duration::ZERO);
+    let (start, start_wall, mut output) = (clock.now(), clock.wall(), Duration::ZERO);
+    let mut output_wall = Duration::ZERO;
     for k in 0..=steps {
         let time = TimeUs(k * dt_us.0);
         let t = time.as_secs_f64();
         fixes.clear();
-        frames.clear();
-        for a in agents.iter_mut() {
-            let frame = a.world.sense(time);
-            fixes.push(VehicleFix {
-                position: frame.position,
-                velocity: frame.velocity,
-            });
-            frames.push(frame);
-        }
+        fixes.extend(agents.iter().map(|a| VehicleFix {
+            position: a.frame.position,
+            velocity: a.frame.velocity,
+        }));
         source.commands(t, &fixes, &mut scratch, &mut cmds);
-        samples.clear();
         let log_now = k.is_multiple_of(every);
-        for (i, ((a, c), frame)) in agents.iter_mut().zip(&cmds).zip(&frames).enumerate() {
-            let setpoint = Setpoint {
-                position: c.reference.position,
-                velocity: c.reference.velocity,
-                acceleration: c.reference.acceleration,
-                yaw: c.yaw,
-            };
-            let motor = a.controller.update(frame, &setpoint);
-            let step = a.world.step(&motor, time, dt);
-            let p = a.world.body.params();
-            samples.push(MetricSample {
-                position: step.state.position,
-                command: c.reference.position,
-                reference: a.controller.diagnostics().reference.position,
-                on_ground: step.grounded,
-                tilt: step.state.tilt(),
-                torque_at_limit: step.applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
-                    tc >= p.torque_max - 1e-12 || tc <= p.torque_min + 1e-12 || ta.is_nan()
-                }),
+        let next = (k < steps).then(|| TimeUs((k + 1) * dt_us.0));
+        if let Some(pool) = pool {
+            pool.install(|| {
+                agents
+                    .par_iter_mut()
+                    .with_min_len(MIN_VEHICLES_PER_TASK)
+                    .zip(cmds.par_iter())
+                    .for_each(|(a, c)| a.advance(c, time, dt, log_now, next));
             });
-            if log_now {
-                fill_row(
-                    &mut row,
-                    &StepView {
-                        t,
-                        step: &step,
-                        setpoint: &setpoint,
-                    },
-                    a.controller.diagnostics(),
-                );
-                let before = clock.now();
-                sink.row(i, &row)?;
-                output += clock.now() - before;
+        } else {
+            for (a, c) in agents.iter_mut().zip(&cmds) {
+                a.advance(c, time, dt, log_now, next);
             }
         }
+        if log_now {
+            let (before, before_wall) = (clock.now(), clock.wall());
+            for (i, a) in agents.iter().enumerate() {
+                sink.row(i, &a.row)?;
+            }
+            output += clock.now() - before;
+            output_wall += clock.wall() - before_wall;
+        }
+        samples.clear();
+        samples.extend(agents.iter().map(|a| a.sample));
         if source.layout_version() != layout_version {
             layout_version = source.layout_version();
             metrics.set_pairs(t, source.neighbour_pairs().into_iter());
@@ -245,6 +338,16 @@ pub fn run(
     }
     let total = clock.now() - start;
     let cpu = total.saturating_sub(output).as_secs_f64();
+    let wall = (clock.wall() - start_wall)
+        .saturating_sub(output_wall)
+        .as_secs_f64();
+    let per = |secs: f64| {
+        if secs > 0.0 {
+            n as f64 * scenario.duration / secs
+        } else {
+            0.0
+        }
+    };
     Ok(Summary {
         scenario: scenario.name.clone(),
         controller: format!("{:?}", opts.controller).to_lowercase(),
@@ -269,11 +372,10 @@ pub fn run(
             .collect(),
         cpu_time_s: cpu,
         output_cpu_time_s: output.as_secs_f64(),
-        vehicle_seconds_per_cpu_second: if cpu > 0.0 {
-            n as f64 * scenario.duration / cpu
-        } else {
-            0.0
-        },
+        vehicle_seconds_per_cpu_second: per(cpu),
+        threads: opts.threads.max(1),
+        sim_wall_time_s: wall,
+        vehicle_seconds_per_wall_second: per(wall),
         wall_time_s: 0.0,
     })
 }

@@ -33,6 +33,10 @@ pub struct SimArgs {
     /// Log every K-th step.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     log_every: u64,
+    /// Step the vehicles on N threads within each step (1: serial; results are bit-for-bit
+    /// the same). Pays for large swarms only.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    threads: u64,
     /// Skip drawing figures.
     #[arg(long)]
     no_figures: bool,
@@ -66,12 +70,25 @@ impl From<Controller> for ControllerKind {
     }
 }
 
-/// Thread CPU time, so `summary.json` reports the simulation's own cost.
-struct ThreadClock;
+/// CPU time of the calling thread (a serial run) or of the whole process (a run stepping
+/// vehicles on a pool: the workers' time counts too), so `summary.json` reports the
+/// simulation's own cost; and wall time, so the pool's speed-up shows.
+struct RunClock {
+    process: bool,
+    origin: Instant,
+}
 
-impl CpuClock for ThreadClock {
+impl CpuClock for RunClock {
     fn now(&self) -> Duration {
-        cpu_time::ThreadTime::now().as_duration()
+        if self.process {
+            cpu_time::ProcessTime::now().as_duration()
+        } else {
+            cpu_time::ThreadTime::now().as_duration()
+        }
+    }
+
+    fn wall(&self) -> Duration {
+        self.origin.elapsed()
     }
 }
 
@@ -143,6 +160,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
             controller,
             seed: args.seed,
             log_every: 1,
+            threads: 1,
         };
         return crate::batch::sweep(&opts, &out);
     }
@@ -155,6 +173,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
             controller,
             seed: 0,
             log_every: 1,
+            threads: 1,
         };
         return crate::batch::seeds(&scenario, n, &opts, &out);
     }
@@ -196,8 +215,13 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
         controller,
         seed: args.seed,
         log_every: args.log_every as usize,
+        threads: args.threads as usize,
     };
-    let mut summary = run(&scenario, &opts, &mut sink, &ThreadClock)?;
+    let clock = RunClock {
+        process: opts.threads > 1,
+        origin: Instant::now(),
+    };
+    let mut summary = run(&scenario, &opts, &mut sink, &clock)?;
     if let Some(b) = &sink.bar {
         b.finish_and_clear();
     }
@@ -273,9 +297,12 @@ fn print_summary(s: &sitl_plant::harness::Summary, out: &Path) {
         );
     }
     say!(
-        "simulation CPU {:.3} s ({:.0} vehicle-s per CPU-s), wall {:.2} s; output in {}",
+        "simulation CPU {:.3} s ({:.0} vehicle-s per CPU-s) and wall {:.3} s on {} thread(s); \
+         whole command {:.2} s; output in {}",
         s.cpu_time_s,
         s.vehicle_seconds_per_cpu_second,
+        s.sim_wall_time_s,
+        s.threads,
         s.wall_time_s,
         out.display()
     );
