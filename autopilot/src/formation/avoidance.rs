@@ -42,11 +42,17 @@ impl Avoidance {
 
 /// A uniform grid over 3-D space with cells of one shell size, rebuilt every step from the
 /// measured positions; a query visits only the 27 cells around a point.
+///
+/// Keys put z in the low bits, offset so that neighbouring cells get consecutive keys: the
+/// three cells of a vertical column are one contiguous run of the sorted keys, so a query
+/// costs nine binary searches instead of 27 (it runs for every vehicle every step).
 #[derive(Debug, Clone, Default)]
 pub struct SpatialGrid {
     cell: f64,
-    /// (cell key, vehicle), sorted by key.
+    /// (cell key, vehicle), sorted by key (then vehicle); rebuilt in place every step.
     entries: Vec<(u64, usize)>,
+    /// The keys of `entries`, alone, so the binary searches touch half the memory.
+    keys: Vec<u64>,
 }
 
 fn cell_of(p: &Vector3<f64>, cell: f64) -> [i64; 3] {
@@ -57,10 +63,20 @@ fn cell_of(p: &Vector3<f64>, cell: f64) -> [i64; 3] {
     ]
 }
 
+/// Bits per axis of a key.
+const AXIS_BITS: u32 = 21;
+const AXIS_MASK: u64 = (1 << AXIS_BITS) - 1;
+/// Added to each cell index so that cells around the origin (−1, 0, 1, …) map to
+/// consecutive unsigned values.
+const AXIS_BIAS: i64 = 1 << (AXIS_BITS - 1);
+
+fn axis(c: i64) -> u64 {
+    c.wrapping_add(AXIS_BIAS) as u64 & AXIS_MASK
+}
+
 fn key(c: [i64; 3]) -> u64 {
     // 21 bits per axis, wrapping: distinct cells collide only 2²¹ cells (≈ 3000 km) apart.
-    let m = (1u64 << 21) - 1;
-    ((c[0] as u64 & m) << 42) | ((c[1] as u64 & m) << 21) | (c[2] as u64 & m)
+    (axis(c[0]) << (2 * AXIS_BITS)) | (axis(c[1]) << AXIS_BITS) | axis(c[2])
 }
 
 impl SpatialGrid {
@@ -74,22 +90,39 @@ impl SpatialGrid {
                 .map(|(i, p)| (key(cell_of(&p, cell)), i)),
         );
         self.entries.sort_unstable();
+        self.keys.clear();
+        self.keys.extend(self.entries.iter().map(|e| e.0));
     }
 
     /// Calls `visit` with every vehicle in the 27 cells around `p` (a superset of those
-    /// within one cell size).
+    /// within one cell size), cell by cell in (x, y, z) order and by vehicle within a cell.
     pub fn near(&self, p: &Vector3<f64>, mut visit: impl FnMut(usize)) {
         let c = cell_of(p, self.cell);
         for dx in -1..=1 {
             for dy in -1..=1 {
-                for dz in -1..=1 {
-                    let k = key([c[0] + dx, c[1] + dy, c[2] + dz]);
-                    let start = self.entries.partition_point(|e| e.0 < k);
-                    for e in self.entries[start..].iter().take_while(|e| e.0 == k) {
-                        visit(e.1);
+                let low = key([c[0] + dx, c[1] + dy, c[2] - 1]);
+                let high = key([c[0] + dx, c[1] + dy, c[2] + 1]);
+                if high == low + 2 {
+                    self.visit_keys(low, high, &mut visit);
+                } else {
+                    // The column wraps around the key space (2²⁰ cells from the origin).
+                    for dz in -1..=1 {
+                        let k = key([c[0] + dx, c[1] + dy, c[2] + dz]);
+                        self.visit_keys(k, k, &mut visit);
                     }
                 }
             }
+        }
+    }
+
+    /// Visits the entries with keys in `low..=high`, in sorted order.
+    fn visit_keys(&self, low: u64, high: u64, visit: &mut impl FnMut(usize)) {
+        let start = self.keys.partition_point(|&k| k < low);
+        for (k, e) in self.keys[start..].iter().zip(&self.entries[start..]) {
+            if *k > high {
+                break;
+            }
+            visit(e.1);
         }
     }
 }
@@ -162,6 +195,43 @@ mod tests {
                 .filter(|&j| j != i && (p - pts[j]).norm() < 1.5)
                 .collect();
             assert_eq!(found, brute, "vehicle {i}");
+        }
+    }
+
+    #[test]
+    fn neighbours_come_cell_by_cell_in_xyz_order_even_where_keys_wrap() {
+        // A column straddling the origin and one straddling the wrap of the key space.
+        let far = (AXIS_BIAS - 1) as f64 * 2.0;
+        for z0 in [0.0, far] {
+            let pts: Vec<Vector3<f64>> = (0..60)
+                .map(|i| {
+                    let f = i as f64;
+                    Vector3::new(
+                        (f * 0.37).sin() * 3.0,
+                        (f * 0.91).cos() * 3.0,
+                        z0 + (f * 0.13).sin() * 3.0,
+                    )
+                })
+                .collect();
+            let mut grid = SpatialGrid::default();
+            grid.rebuild(pts.iter().copied(), 2.0);
+            for p in &pts {
+                let mut got = Vec::new();
+                grid.near(p, |j| got.push(j));
+                let c = cell_of(p, 2.0);
+                let mut want = Vec::new();
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        for dz in -1..=1 {
+                            let k = key([c[0] + dx, c[1] + dy, c[2] + dz]);
+                            want.extend(
+                                (0..pts.len()).filter(|&j| key(cell_of(&pts[j], 2.0)) == k),
+                            );
+                        }
+                    }
+                }
+                assert_eq!(got, want);
+            }
         }
     }
 

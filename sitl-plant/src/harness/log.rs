@@ -89,45 +89,51 @@ const fn str_eq(a: &str, b: &str) -> bool {
 }
 
 /// A buffered CSV file of rows, numbers written with shortest round-trip precision.
+///
+/// Rows are formatted straight into one reused line buffer and written to a 256 KiB
+/// buffer: numbers never need CSV quoting, so going through a general CSV writer (which
+/// scans every field for quotes) only costs time, and with every step of a swarm logged
+/// this is the run's largest cost after the simulation itself.
 pub struct CsvLog {
-    out: csv::Writer<BufWriter<File>>,
+    out: BufWriter<File>,
+    line: Vec<u8>,
     buf: ryu::Buffer,
 }
 
 impl CsvLog {
     /// Creates `path` and writes the header.
     pub fn create(path: &Path) -> std::io::Result<Self> {
-        let file = BufWriter::with_capacity(1 << 16, File::create(path)?);
-        let mut out = csv::Writer::from_writer(file);
-        out.write_record(COLUMNS).map_err(std::io::Error::other)?;
+        let mut out = BufWriter::with_capacity(1 << 18, File::create(path)?);
+        out.write_all(COLUMNS.join(",").as_bytes())?;
+        out.write_all(b"\n")?;
         Ok(CsvLog {
             out,
+            line: Vec::with_capacity(COLUMNS.len() * 24),
             buf: ryu::Buffer::new(),
         })
     }
 
     /// Appends one row.
     pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
-        for &x in row {
+        self.line.clear();
+        for (i, &x) in row.iter().enumerate() {
+            if i > 0 {
+                self.line.push(b',');
+            }
             let s = if x.is_finite() {
                 self.buf.format_finite(x)
             } else {
                 "NaN"
             };
-            self.out.write_field(s).map_err(std::io::Error::other)?;
+            self.line.extend_from_slice(s.as_bytes());
         }
-        self.out
-            .write_record(None::<&[u8]>)
-            .map_err(std::io::Error::other)
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
     }
 
     /// Flushes everything to disk.
     pub fn finish(mut self) -> std::io::Result<()> {
-        self.out.flush()?;
-        self.out
-            .into_inner()
-            .map_err(|e| std::io::Error::other(e.to_string()))?
-            .flush()
+        self.out.flush()
     }
 }
 

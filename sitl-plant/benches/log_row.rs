@@ -1,0 +1,36 @@
+//! Writing one vehicle's log row (47 numbers, shortest round-trip) to its CSV file: with
+//! every step of a large swarm logged, this is the output cost per vehicle-step.
+//!
+//! `cargo bench -p sitl-plant --bench log_row`. Rows are written to `/dev/null` through
+//! the real `CsvLog`, so formatting and buffering are timed, not the disk.
+
+use divan::{Bencher, black_box};
+use sitl_plant::harness::log::{COLUMNS, CsvLog, Row};
+
+fn main() {
+    divan::main();
+}
+
+/// A row of flight-like numbers: most carry 15–17 significant digits, as in a real log.
+fn flight_row(k: usize) -> Row {
+    let mut row = [0.0; COLUMNS.len()];
+    for (i, x) in row.iter_mut().enumerate() {
+        *x = ((k * 31 + i * 7) as f64 * 0.013).sin() * 10f64.powi(i as i32 % 4 - 1);
+    }
+    row[0] = k as f64 * 1e-3;
+    row[COLUMNS.len() - 1] = 0.0;
+    row
+}
+
+/// One row through `CsvLog::write`.
+#[divan::bench]
+fn csv_row(bencher: Bencher) {
+    let mut log = CsvLog::create(std::path::Path::new("/dev/null")).expect("/dev/null");
+    let rows: Vec<Row> = (0..1000).map(flight_row).collect();
+    let mut k = 0;
+    bencher.bench_local(move || {
+        log.write(black_box(&rows[k % rows.len()]))
+            .expect("writing to /dev/null");
+        k += 1;
+    });
+}
