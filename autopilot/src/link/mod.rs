@@ -8,6 +8,8 @@ pub mod endpoint;
 pub mod frames;
 pub mod host;
 pub mod inbound;
+pub mod leader;
+pub mod leader_msgs;
 pub mod outbound;
 pub mod peers;
 pub mod ports;

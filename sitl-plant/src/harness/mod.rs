@@ -12,6 +12,7 @@ pub mod sitl;
 pub mod sitl_host;
 pub mod sitl_loop;
 pub mod sitl_pacing;
+pub mod sitl_scenario;
 pub mod sweep;
 pub mod world;
 

@@ -56,9 +56,19 @@ impl SitlWorld {
     /// Every vehicle on the ground in its formation slot (default geometry), disarmed, rotors
     /// stopped, no wind and no fault.
     pub fn new(opts: &SitlOptions) -> Self {
-        let n = opts.vehicles;
-        let starts =
-            FormationPlan::ground_starts(&FormationGeometry::default(), Vector3::zeros(), n);
+        let starts = FormationPlan::ground_starts(
+            &FormationGeometry::default(),
+            Vector3::zeros(),
+            opts.vehicles,
+        );
+        Self::new_at(opts, &starts)
+    }
+
+    /// Like [`SitlWorld::new`] with one vehicle at each of `starts` (world NED, on the
+    /// ground): a scenario's start positions, so the formation leader finds every vehicle
+    /// where the scenario's formation expects it.
+    pub fn new_at(opts: &SitlOptions, starts: &[Vector3<f64>]) -> Self {
+        let n = starts.len();
         let mut base = builtin("hover", None).expect("the hover scenario is built in");
         base.vehicles = n.max(1);
         base.faults.clear();

@@ -4,12 +4,17 @@
 use crate::CliError;
 use anyhow::Context;
 use autopilot::link::host::bus;
+use autopilot::link::leader::{LeaderConfig, fly};
 use autopilot::link::ports::PortPlan;
 use autopilot::link::serve::{bind, serve};
+use autopilot::vehicle::TangentPlane;
+use sitl_plant::harness::Scenario;
+use sitl_plant::harness::builtin;
 use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
 use sitl_plant::harness::sitl_loop::{SitlReport, run_paced};
+use sitl_plant::harness::sitl_scenario::{LeaderFlight, leader_flight};
 use std::io::Write;
-use std::net::{IpAddr, Ipv4Addr};
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -36,8 +41,9 @@ pub struct SitlArgs {
     /// Seed of sensor noise and turbulence.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Fly a scenario through MAVLink (arming, take-off, OFFBOARD, wind and faults): reserved
-    /// for the formation leader, not available yet.
+    /// Fly a scenario through MAVLink: the formation leader (system 250) arms, takes off,
+    /// streams OFFBOARD setpoints, sets the wind and injects faults. A built-in name
+    /// (`paper`, `formation`, ...) or a TOML file.
     #[arg(long)]
     scenario: Option<String>,
 }
@@ -78,12 +84,6 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
 
 /// Runs the swarm until Ctrl-C or SIGTERM.
 pub fn main(args: SitlArgs) -> Result<(), CliError> {
-    if let Some(name) = &args.scenario {
-        return Err(CliError::usage(anyhow::anyhow!(
-            "--scenario {name}: flying a scenario through MAVLink (the formation leader) is not implemented yet; \
-             start without --scenario and fly the vehicles from a ground station"
-        )));
-    }
     if !(args.speed.is_finite() && args.speed > 0.0) {
         return Err(CliError::usage(anyhow::anyhow!(
             "--speed must be a positive number, got {}",
@@ -116,7 +116,14 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         seed: args.seed,
         ..SitlOptions::default()
     };
-    let mut world = SitlWorld::new(&opts);
+    let flight = match &args.scenario {
+        Some(name) => Some(scenario_flight(name, plan.vehicles.len())?),
+        None => None,
+    };
+    let mut world = match &flight {
+        Some(f) => SitlWorld::new_at(&opts, &f.starts),
+        None => SitlWorld::new(&opts),
+    };
     let (links, host) = bus(&world.initial_telemetry());
     let stop = Arc::new(AtomicBool::new(false));
     let speed = args.speed;
@@ -141,8 +148,22 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
     let served = rt.block_on(async {
         let server = tokio::spawn({
             let plan = plan.clone();
+            let rx = rx.clone();
             async move { serve(&plan, sockets, links, plane, args.tlog, rx).await }
         });
+        if let Some(f) = flight {
+            let cfg = leader_config(&plan, &f, plane, speed);
+            tokio::spawn(async move {
+                let r = fly(cfg, f.formation, rx, |n| {
+                    println!("{n}");
+                    let _ = std::io::stdout().flush();
+                })
+                .await;
+                if let Err(e) = r {
+                    eprintln!("{e}");
+                }
+            });
+        }
         wait_for_signal().await;
         let _ = tx.send(true);
         server.await
@@ -155,6 +176,55 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         Err(e) => return Err(anyhow::anyhow!("network task failed: {e}").into()),
     }
     Ok(())
+}
+
+/// The scenario `name` (built-in or a TOML file) as the formation leader flies it.
+fn scenario_flight(name: &str, n: usize) -> Result<LeaderFlight, CliError> {
+    let scenario = match builtin(name, Some(n)) {
+        Some(s) => s,
+        None => {
+            let path = std::path::Path::new(name);
+            if !path.exists() {
+                return Err(CliError::usage(anyhow::anyhow!(
+                    "--scenario {name}: neither a built-in scenario (x4 sim --list) nor a file"
+                )));
+            }
+            Scenario::from_toml_file(path).map_err(|e| CliError::usage(anyhow::anyhow!("{e}")))?
+        }
+    };
+    leader_flight(&scenario, n)
+        .map_err(|e| CliError::usage(anyhow::anyhow!("--scenario {name}: {e}")))
+}
+
+/// The formation leader reaches vehicle i on its GCS socket (PX4's 18570+i), as a ground
+/// station does; it binds only an ephemeral port of its own.
+fn leader_config(
+    plan: &PortPlan,
+    f: &LeaderFlight,
+    plane: TangentPlane,
+    speed: f64,
+) -> LeaderConfig {
+    let reach = |a: SocketAddr| {
+        if a.ip().is_unspecified() {
+            SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), a.port())
+        } else {
+            a
+        }
+    };
+    let vehicles: Vec<SocketAddr> = plan.vehicles.iter().map(|v| reach(v.gcs_bind)).collect();
+    let bind = vehicles[0].ip();
+    LeaderConfig {
+        system_ids: plan.vehicles.iter().map(|v| v.system_id).collect(),
+        gcs: plan.vehicles.first().map(|v| v.gcs_push),
+        vehicles,
+        bind,
+        plane,
+        speed,
+        rate_hz: 100.0,
+        setup: f.setup.clone(),
+        timeline: f.timeline.clone(),
+        duration: f.duration,
+    }
 }
 
 async fn wait_for_signal() {

@@ -1,0 +1,201 @@
+//! The formation leader's messages, built and read without sockets: what it sends a vehicle
+//! (setpoints in the vehicle's own local frame, commands, parameters, its heartbeat) and
+//! what it takes from a vehicle's telemetry (the local frame's place in the shared world).
+//! Kept apart from the async shell so every conversion is unit-tested.
+
+use super::frames::encode;
+use crate::formation::Reference;
+use crate::vehicle::{Geodetic, TangentPlane};
+use mavlink::dialects::common::{self as mav, MavMessage};
+use nalgebra::Vector3;
+
+/// The formation leader's MAVLink system id (DESIGN.md §5).
+pub const LEADER_SYSTEM: u8 = 250;
+/// The formation leader's MAVLink component id (191, MAV_COMP_ID_ONBOARD_COMPUTER).
+pub const LEADER_COMPONENT: u8 = 191;
+/// PX4's autopilot component, the one the vehicles answer as.
+const VEHICLE_COMPONENT: u8 = 1;
+/// Type mask of the leader's setpoints: position, velocity, acceleration and yaw used,
+/// yaw rate ignored (bit 11), so the vehicle flies the formation's full kinematic reference.
+const SETPOINT_MASK: u16 = 1 << 11;
+
+/// Frames from the leader, numbered in sequence.
+#[derive(Debug, Default)]
+pub struct Framer {
+    seq: u8,
+}
+
+impl Framer {
+    /// `msg` as a MAVLink 2 frame from the leader.
+    pub fn frame(&mut self, msg: &MavMessage) -> Vec<u8> {
+        self.seq = self.seq.wrapping_add(1);
+        encode(LEADER_SYSTEM, LEADER_COMPONENT, self.seq, msg)
+    }
+}
+
+/// The leader's HEARTBEAT: an onboard controller, not an autopilot, so ground stations list
+/// it as a component rather than as another vehicle.
+pub fn heartbeat() -> MavMessage {
+    MavMessage::HEARTBEAT(mav::HEARTBEAT_DATA {
+        custom_mode: 0,
+        mavtype: mav::MavType::MAV_TYPE_ONBOARD_CONTROLLER,
+        autopilot: mav::MavAutopilot::MAV_AUTOPILOT_INVALID,
+        base_mode: mav::MavModeFlag::empty(),
+        system_status: mav::MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    })
+}
+
+/// COMMAND_LONG `command` with `p` to vehicle `system`.
+pub fn command_long(system: u8, command: mav::MavCmd, p: [f32; 7]) -> MavMessage {
+    MavMessage::COMMAND_LONG(mav::COMMAND_LONG_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        param5: p[4],
+        param6: p[5],
+        param7: p[6],
+        command,
+        target_system: system,
+        target_component: VEHICLE_COMPONENT,
+        confirmation: 0,
+    })
+}
+
+/// A parameter value as the leader sets it: PX4 carries INT32 values bit for bit in the
+/// float field, so the type matters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamValue {
+    /// A REAL32 parameter.
+    Real(f32),
+    /// An INT32 parameter.
+    Int(i32),
+}
+
+/// PARAM_SET of `name` to `value` on vehicle `system`.
+pub fn param_set(system: u8, name: &str, value: ParamValue) -> MavMessage {
+    let (param_value, param_type) = match value {
+        ParamValue::Real(v) => (v, mav::MavParamType::MAV_PARAM_TYPE_REAL32),
+        ParamValue::Int(i) => (
+            f32::from_bits(i as u32),
+            mav::MavParamType::MAV_PARAM_TYPE_INT32,
+        ),
+    };
+    MavMessage::PARAM_SET(mav::PARAM_SET_DATA {
+        param_value,
+        target_system: system,
+        target_component: VEHICLE_COMPONENT,
+        param_id: name.into(),
+        param_type,
+    })
+}
+
+/// SET_POSITION_TARGET_LOCAL_NED of the world-frame reference `r` for vehicle `system`,
+/// whose local frame starts at `origin` (world NED): the vehicle only knows its own frame.
+pub fn setpoint(
+    system: u8,
+    time_boot_ms: u32,
+    r: &Reference,
+    yaw: f64,
+    origin: &Vector3<f64>,
+) -> MavMessage {
+    let p = r.position - origin;
+    MavMessage::SET_POSITION_TARGET_LOCAL_NED(mav::SET_POSITION_TARGET_LOCAL_NED_DATA {
+        time_boot_ms,
+        x: p.x as f32,
+        y: p.y as f32,
+        z: p.z as f32,
+        vx: r.velocity.x as f32,
+        vy: r.velocity.y as f32,
+        vz: r.velocity.z as f32,
+        afx: r.acceleration.x as f32,
+        afy: r.acceleration.y as f32,
+        afz: r.acceleration.z as f32,
+        yaw: yaw as f32,
+        yaw_rate: 0.0,
+        type_mask: mav::PositionTargetTypemask::from_bits_truncate(SETPOINT_MASK),
+        target_system: system,
+        target_component: VEHICLE_COMPONENT,
+        coordinate_frame: mav::MavFrame::MAV_FRAME_LOCAL_NED,
+    })
+}
+
+/// Where a vehicle's local frame starts in the world frame, from its HOME_POSITION: home's
+/// geodetic position through the shared tangent plane, less home's local coordinates.
+/// `None` when a field is not a finite number (bad input is not a frame).
+pub fn local_origin(h: &mav::HOME_POSITION_DATA, plane: &TangentPlane) -> Option<Vector3<f64>> {
+    let local = Vector3::new(f64::from(h.x), f64::from(h.y), f64::from(h.z));
+    if !local.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let world = plane.to_ned(&Geodetic {
+        lat_deg: f64::from(h.latitude) * 1e-7,
+        lon_deg: f64::from(h.longitude) * 1e-7,
+        alt_m: f64::from(h.altitude) * 1e-3,
+    });
+    Some(world - local)
+}
+
+/// Position and velocity of a LOCAL_POSITION_NED, or `None` if not finite.
+pub fn local_fix(l: &mav::LOCAL_POSITION_NED_DATA) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let p = Vector3::new(f64::from(l.x), f64::from(l.y), f64::from(l.z));
+    let v = Vector3::new(f64::from(l.vx), f64::from(l.vy), f64::from(l.vz));
+    (p.iter().chain(v.iter()).all(|x| x.is_finite())).then_some((p, v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mavlink::MavlinkReader;
+
+    #[test]
+    fn a_setpoint_is_in_the_vehicles_own_frame_and_decodes() {
+        let r = Reference {
+            position: Vector3::new(5.0, 3.0, -2.0),
+            velocity: Vector3::new(1.0, 0.0, 0.0),
+            acceleration: Vector3::new(0.0, 0.5, 0.0),
+        };
+        let origin = Vector3::new(-1.5, 2.6, 0.0);
+        let f = Framer::default().frame(&setpoint(2, 10, &r, 0.0, &origin));
+        let (h, m) = MavlinkReader::new(&f[..])
+            .read_any_message::<MavMessage>()
+            .unwrap();
+        assert_eq!((h.system_id, h.component_id), (250, 191));
+        let MavMessage::SET_POSITION_TARGET_LOCAL_NED(s) = m else {
+            panic!("{m:?}")
+        };
+        assert!((s.x - 6.5).abs() < 1e-6 && (s.y - 0.4).abs() < 1e-6 && s.z == -2.0);
+        assert_eq!((s.vx, s.afy, s.target_system), (1.0, 0.5, 2));
+        assert_eq!(s.type_mask.bits(), 1 << 11);
+    }
+
+    #[test]
+    fn home_gives_the_local_origin_in_the_world_frame() {
+        let plane = TangentPlane::default();
+        let home_world = Vector3::new(3.0, -2.0, -1.0);
+        let g = plane.to_geodetic(&home_world);
+        let h = mav::HOME_POSITION_DATA {
+            latitude: (g.lat_deg * 1e7).round() as i32,
+            longitude: (g.lon_deg * 1e7).round() as i32,
+            altitude: (g.alt_m * 1e3).round() as i32,
+            x: 1.0,
+            y: 0.0,
+            z: -1.0,
+            ..Default::default()
+        };
+        let o = local_origin(&h, &plane).unwrap();
+        assert!((o - Vector3::new(2.0, -2.0, 0.0)).norm() < 0.02, "{o}");
+        let bad = mav::HOME_POSITION_DATA { x: f32::NAN, ..h };
+        assert!(local_origin(&bad, &plane).is_none());
+    }
+
+    #[test]
+    fn int_parameters_travel_bit_for_bit() {
+        let MavMessage::PARAM_SET(p) = param_set(2, "SYS_FAILURE_EN", ParamValue::Int(1)) else {
+            panic!()
+        };
+        assert_eq!(p.param_value.to_bits(), 1);
+        assert_eq!(p.param_type, mav::MavParamType::MAV_PARAM_TYPE_INT32);
+    }
+}
