@@ -26,7 +26,6 @@ use autopilot::control::{
 };
 use autopilot::formation::{Reference, VehicleFix};
 use autopilot::hal::{SensorFrame, TimeUs};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Duration;
 
@@ -214,7 +213,7 @@ impl Agent {
     }
 }
 
-/// Below this many vehicles per task a pool thread's hand-over costs more than the work.
+/// Below this many vehicles per share a thread's hand-over costs more than the work.
 const MIN_VEHICLES_PER_TASK: usize = 8;
 
 /// Runs `scenario` to its end, handing rows to `sink`, and returns the summary.
@@ -229,8 +228,9 @@ pub fn run(
 ) -> Result<Summary, RunError> {
     scenario.validate("scenario")?;
     let pool = (opts.threads > 1).then(|| {
+        // The calling thread flies a share too, so the pool has one thread fewer.
         rayon::ThreadPoolBuilder::new()
-            .num_threads(opts.threads)
+            .num_threads(opts.threads - 1)
             .build()
             .expect("building the stepping thread pool")
     });
@@ -305,12 +305,24 @@ fn run_loop(
         let log_now = k.is_multiple_of(every);
         let next = (k < steps).then(|| TimeUs((k + 1) * dt_us.0));
         if let Some(pool) = pool {
-            pool.install(|| {
-                agents
-                    .par_iter_mut()
-                    .with_min_len(MIN_VEHICLES_PER_TASK)
-                    .zip(cmds.par_iter())
-                    .for_each(|(a, c)| a.advance(c, time, dt, log_now, next));
+            // One contiguous share per thread: this thread flies the first share itself
+            // while the pool's workers fly the others, so no thread only waits.
+            let share = n.div_ceil(opts.threads.max(1)).max(MIN_VEHICLES_PER_TASK);
+            pool.in_place_scope(|scope| {
+                let mut parts = agents.chunks_mut(share).zip(cmds.chunks(share));
+                let first = parts.next();
+                for (a, c) in parts {
+                    scope.spawn(move |_| {
+                        for (a, c) in a.iter_mut().zip(c) {
+                            a.advance(c, time, dt, log_now, next);
+                        }
+                    });
+                }
+                if let Some((a, c)) = first {
+                    for (a, c) in a.iter_mut().zip(c) {
+                        a.advance(c, time, dt, log_now, next);
+                    }
+                }
             });
         } else {
             for (a, c) in agents.iter_mut().zip(&cmds) {
