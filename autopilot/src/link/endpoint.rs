@@ -2,9 +2,9 @@
 //! transfers. Datagrams are decoded one by one (MAVLink 1 or 2, malformed bytes skipped),
 //! requests go to the host without waiting, replies go to the asker, telemetry to all.
 
-use super::frames::{command_ack, command_header, encode};
+use super::frames::{command_ack, encode};
 use super::host::{Outgoing, ReplyTo, Request, VehicleLink};
-use super::inbound::{Inbound, ReplyKind, translate};
+use super::inbound::{Decoded, Inbound, ReplyKind, addressed_to, decode_datagram, translate};
 use super::outbound::AUTOPILOT_COMPONENT;
 use super::peers::PeerTable;
 use super::rates::{LinkKind, Streams};
@@ -12,7 +12,6 @@ use super::tlog::Tlog;
 use super::transfer::Transfers;
 use crate::vehicle::{TangentPlane, Telemetry, VehicleCommand};
 use mavlink::dialects::common::MavMessage;
-use mavlink::{MavlinkReader, Message};
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -144,50 +143,27 @@ impl Endpoint {
         if let Some(t) = self.tlog.as_mut() {
             t.write(data);
         }
-        let mut reader = MavlinkReader::new(data);
-        // a datagram holds a handful of frames at most; the bound guards against a decoder
-        // that would keep returning without consuming
-        for _ in 0..64 {
-            let Ok(raw) = reader.read_any_raw_message::<MavMessage>() else {
-                break;
-            };
-            let own = self.tel().system_id;
-            let (sys, comp) = (raw.system_id(), raw.component_id());
-            let Ok(sys) = u8::try_from(sys) else { continue };
-            if sys == own && comp == AUTOPILOT_COMPONENT {
-                continue; // our own telemetry reflected back
-            }
-            self.peers.heard(from, sys, Instant::now());
-            match MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) {
-                Ok(msg) => self.message(msg, from, sys, comp).await,
-                Err(_) => {
+        let own = self.tel().system_id;
+        for f in decode_datagram(data, own) {
+            self.peers.heard(from, f.system, Instant::now());
+            match f.decoded {
+                Decoded::Message(msg) => self.message(*msg, from, f.system, f.component).await,
+                Decoded::UnknownCommand(cmd) => {
                     // a COMMAND_* whose id the dialect does not know: answer UNSUPPORTED
-                    if let Some((cmd, ts, tc)) = command_header(raw.message_id(), raw.payload())
-                        && (ts == 0 || ts == own)
-                        && (tc == 0 || tc == AUTOPILOT_COMPONENT)
-                    {
-                        self.seq = self.seq.wrapping_add(1);
-                        let f = command_ack(own, self.seq, cmd, 3, (sys, comp));
-                        self.raw_to(&f, from).await;
-                        let why = format!("Command {cmd} is not supported");
-                        self.text_to(crate::vehicle::Severity::Error, &why, from)
-                            .await;
-                    }
+                    self.seq = self.seq.wrapping_add(1);
+                    let ack = command_ack(own, self.seq, cmd, 3, (f.system, f.component));
+                    self.raw_to(&ack, from).await;
+                    let why = format!("Command {cmd} is not supported");
+                    self.text_to(crate::vehicle::Severity::Error, &why, from)
+                        .await;
                 }
             }
         }
     }
 
     async fn message(&mut self, msg: MavMessage, from: SocketAddr, sys: u8, comp: u8) {
-        let own = self.tel().system_id;
-        if msg.target_system_id().is_some_and(|t| t != 0 && t != own) {
-            return; // for another vehicle (MAVSDK sends every command to every remote)
-        }
-        if msg
-            .target_component_id()
-            .is_some_and(|c| c != 0 && c != AUTOPILOT_COMPONENT)
-        {
-            return; // for another component of this system
+        if !addressed_to(&msg, self.tel().system_id) {
+            return;
         }
         let t = self.tel();
         let inbound = translate(&msg, &t, &self.cfg.plane);

@@ -8,10 +8,82 @@
 #![allow(deprecated)]
 
 use super::commands::{LinkCommand, translate_command};
+use super::frames::command_header;
+use super::outbound::AUTOPILOT_COMPONENT;
 use super::setpoints::{global_setpoint, local_setpoint};
 use crate::vehicle::{MissionItem, ParamQuery, TangentPlane, Telemetry, VehicleCommand};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
+use mavlink::{MavlinkReader, Message};
+
+/// Most frames read from one datagram: a datagram holds a handful at most, and the bound
+/// guards against a decoder that would keep returning without consuming.
+pub const MAX_FRAMES_PER_DATAGRAM: usize = 64;
+
+/// What one frame of a datagram decoded to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Decoded {
+    /// A message of the dialect.
+    Message(Box<MavMessage>),
+    /// A COMMAND_* whose command id the dialect does not know, addressed to us: it must be
+    /// answered UNSUPPORTED (never silence) with this command id.
+    UnknownCommand(u16),
+}
+
+/// One frame of a datagram from a sender other than ourselves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Sender's system id.
+    pub system: u8,
+    /// Sender's component id.
+    pub component: u8,
+    /// The content.
+    pub decoded: Decoded,
+}
+
+/// Decodes every frame of one datagram for the vehicle with system id `own`, skipping bad
+/// CRCs, truncated frames, garbage between frames, our own reflected telemetry and messages
+/// that fail to parse. Pure and socket-free, so the whole receive path can be fuzzed.
+pub fn decode_datagram(data: &[u8], own: u8) -> Vec<Frame> {
+    let mut out = Vec::new();
+    let mut reader = MavlinkReader::new(data);
+    for _ in 0..MAX_FRAMES_PER_DATAGRAM {
+        let Ok(raw) = reader.read_any_raw_message::<MavMessage>() else {
+            break;
+        };
+        let (sys, comp) = (raw.system_id(), raw.component_id());
+        let Ok(sys) = u8::try_from(sys) else { continue };
+        if sys == own && comp == AUTOPILOT_COMPONENT {
+            continue; // our own telemetry reflected back
+        }
+        let decoded = match MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) {
+            Ok(msg) => Decoded::Message(Box::new(msg)),
+            Err(_) => match command_header(raw.message_id(), raw.payload()) {
+                Some((cmd, ts, tc))
+                    if (ts == 0 || ts == own) && (tc == 0 || tc == AUTOPILOT_COMPONENT) =>
+                {
+                    Decoded::UnknownCommand(cmd)
+                }
+                _ => continue,
+            },
+        };
+        out.push(Frame {
+            system: sys,
+            component: comp,
+            decoded,
+        });
+    }
+    out
+}
+
+/// Whether `msg` is for the vehicle with system id `own`: untargeted, broadcast, or aimed at
+/// its autopilot (MAVSDK sends every command to every remote, so the rest is dropped).
+pub fn addressed_to(msg: &MavMessage, own: u8) -> bool {
+    !msg.target_system_id().is_some_and(|t| t != 0 && t != own)
+        && !msg
+            .target_component_id()
+            .is_some_and(|c| c != 0 && c != AUTOPILOT_COMPONENT)
+}
 
 /// What the link does with a vehicle's response.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -3,7 +3,8 @@
 
 use super::autopilot::{Motors, Vehicle};
 use super::command::{
-    Altitude, HostRequest, ParamQuery, Response, Severity, VehicleCommand, VehicleEvent,
+    Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, VehicleCommand,
+    VehicleEvent,
 };
 use super::geo::Geodetic;
 use super::guidance::{Guide, LandingFor};
@@ -13,6 +14,49 @@ use super::offboard::invalid_field;
 use super::params::ParamOwner;
 use super::settings::Settings;
 use crate::control::FlightController;
+
+/// Fastest horizontal speed a command may ask for, m/s: the top of MPC_XY_CRUISE's range, so
+/// no command makes the vehicle faster than its own parameters can.
+const MAX_SPEED: f64 = 5.0;
+/// Fastest vertical offboard velocity, m/s (the top of MPC_Z_VEL_MAX_UP's range).
+const MAX_CLIMB: f64 = 3.0;
+/// Largest offboard acceleration, m/s²: about what the X-4 can pull at full tilt.
+const MAX_ACCEL: f64 = 10.0;
+/// Farthest a command may send the vehicle or move its home, m (the reposition limit).
+const MAX_REACH: f64 = 10_000.0;
+/// Highest take-off above home, m (the top of MIS_TAKEOFF_ALT's range).
+const MAX_TAKEOFF_HEIGHT: f64 = 100.0;
+
+/// Names the part of a finite offboard setpoint (local frame) beyond what the vehicle flies.
+fn beyond_limits(sp: &OffboardSetpoint) -> Option<String> {
+    if let Some(p) = sp.position
+        && p.norm() > MAX_REACH
+    {
+        return Some(format!("position more than {MAX_REACH} m from the origin"));
+    }
+    if let Some(v) = sp.velocity
+        && (v.xy().norm() > MAX_SPEED || v.z.abs() > MAX_CLIMB)
+    {
+        return Some(format!(
+            "velocity beyond {MAX_SPEED} m/s horizontal or {MAX_CLIMB} m/s vertical"
+        ));
+    }
+    if let Some(a) = sp.acceleration
+        && a.norm() > MAX_ACCEL
+    {
+        return Some(format!("acceleration beyond {MAX_ACCEL} m/s²"));
+    }
+    if let Some(y) = sp.yaw.filter(|y| y.abs() > 2.0 * std::f64::consts::TAU) {
+        return Some(format!("yaw {y} rad out of range"));
+    }
+    if let Some(r) = sp
+        .yaw_rate
+        .filter(|r| r.abs() > 2.0 * std::f64::consts::TAU)
+    {
+        return Some(format!("yaw_rate {r} rad/s beyond the limit"));
+    }
+    None
+}
 use crate::hal::TimeUs;
 use nalgebra::Vector3;
 
@@ -53,7 +97,11 @@ impl Vehicle {
             C::Hold => self.set_mode(FlightMode::Hold, now),
             C::Reposition { target, speed, yaw } => self.reposition(target, speed, yaw, now),
             C::ChangeSpeed(v) => {
-                if v.is_finite() && v > 0.0 {
+                if v > MAX_SPEED {
+                    Response::Denied(format!(
+                        "Speed change denied: speed {v} m/s beyond the limit {MAX_SPEED} m/s"
+                    ))
+                } else if v.is_finite() && v > 0.0 {
                     self.speed_override = Some(v);
                     Response::Accepted
                 } else {
@@ -68,7 +116,18 @@ impl Vehicle {
                             && g.lon_deg.is_finite()
                             && g.alt_m.is_finite() =>
                     {
-                        self.cfg.plane.to_ned(&g)
+                        if g.lat_deg.abs() > 90.0 || g.lon_deg.abs() > 180.0 {
+                            return Response::Denied(
+                                "Set home denied: latitude or longitude out of range".into(),
+                            );
+                        }
+                        let p = self.cfg.plane.to_ned(&g);
+                        if (p - self.frame.position).norm() > MAX_REACH {
+                            return Response::Denied(format!(
+                                "Set home denied: position more than {MAX_REACH} m away"
+                            ));
+                        }
+                        p
                     }
                     Some(_) => {
                         return Response::Denied(
@@ -136,6 +195,9 @@ impl Vehicle {
                     return Response::Denied(format!(
                         "Offboard setpoint rejected: {field} is not a number"
                     ));
+                }
+                if let Some(why) = beyond_limits(&sp) {
+                    return Response::Denied(format!("Offboard setpoint rejected: {why}"));
                 }
                 sp.position = sp.position.map(|p| p + self.local_origin);
                 self.offboard.receive(sp, now);
@@ -248,6 +310,13 @@ impl Vehicle {
             Some(_) => return Response::Denied("Takeoff denied: altitude is not a number".into()),
         };
         if let Some(z) = z
+            && self.home.z - z > MAX_TAKEOFF_HEIGHT
+        {
+            return Response::Denied(format!(
+                "Takeoff denied: altitude more than {MAX_TAKEOFF_HEIGHT} m above home"
+            ));
+        }
+        if let Some(z) = z
             && z > self.frame.position.z - 0.5
         {
             return Response::Denied(
@@ -356,8 +425,16 @@ impl Vehicle {
             alt_m: pick(target.alt_m, here.alt_m),
         };
         let to: Vector3<f64> = self.cfg.plane.to_ned(&g);
-        if (to - self.here()).norm() > 10_000.0 {
+        if (to - self.here()).norm() > MAX_REACH {
             return Response::Denied("Reposition denied: target more than 10 km away".into());
+        }
+        if let Some(s) = speed.filter(|s| *s > MAX_SPEED) {
+            return Response::Denied(format!(
+                "Reposition denied: speed {s} m/s beyond the limit {MAX_SPEED} m/s"
+            ));
+        }
+        if let Some(y) = yaw.filter(|y| y.abs() > 360.0) {
+            return Response::Denied(format!("Reposition denied: yaw {y} out of range"));
         }
         let speed = speed
             .filter(|s| s.is_finite() && *s > 0.0)

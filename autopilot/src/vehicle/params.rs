@@ -7,7 +7,7 @@
 //! request to its host.
 
 use super::tuning_params::{
-    TUNING_PARAM_COUNT, set_tuning_value, tuning_param_names, tuning_value,
+    TUNING_PARAM_COUNT, set_tuning_value, tuning_param_names, tuning_range, tuning_value,
 };
 use crate::control::Tuning;
 use serde::{Deserialize, Serialize};
@@ -250,7 +250,7 @@ impl Params {
             let p = &self.own[index];
             Some((p.kind, (p.min, p.max)))
         } else if index < own + TUNING_PARAM_COUNT {
-            Some((ParamKind::Real32, (0.0, f64::MAX)))
+            Some((ParamKind::Real32, tuning_range(index - own)?))
         } else {
             let p = self.host.get(index - own - TUNING_PARAM_COUNT)?;
             Some((p.kind, (p.min, p.max)))

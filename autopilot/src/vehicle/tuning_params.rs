@@ -108,11 +108,30 @@ pub fn tuning_value(tuning: &Tuning, index: usize) -> Option<f64> {
     })
 }
 
+/// The declared range of tuning parameter `index`: wide enough for any tuning that flies, narrow
+/// enough that a garbage PARAM_SET (1e9, f32::MAX) is refused instead of restarting the
+/// controller on gains no airframe survives.
+pub fn tuning_range(index: usize) -> Option<(f64, f64)> {
+    let (_, q) = decode(index)?;
+    Some(match q {
+        Quantity::SettlingTime => (1e-3, 100.0),
+        Quantity::ReachingGain => (1e-3, 1e5),
+        Quantity::Rho => (1e-9, 1e5),
+        Quantity::Beta => (1e-9, 1e6),
+        Quantity::Tau => (0.0, 10.0),
+    })
+}
+
 /// Sets tuning parameter `index` to `value`, or says why the value cannot be flown.
 pub fn set_tuning_value(tuning: &mut Tuning, index: usize, value: f64) -> Result<(), String> {
     let (lp, q) = decode(index).ok_or_else(|| "no such tuning parameter".to_string())?;
     if !value.is_finite() {
         return Err(format!("{value} is not a finite number"));
+    }
+    if let Some((lo, hi)) = tuning_range(index)
+        && !(lo..=hi).contains(&value)
+    {
+        return Err(format!("{value} is outside [{lo}, {hi}]"));
     }
     let (pattern, omega, obs) = parts(tuning, lp);
     let positive = |v: f64, what: &str| {
@@ -165,5 +184,16 @@ mod tests {
         assert!((tuning_value(&t, ts).unwrap() - ts0).abs() < 1e-9);
         assert!(set_tuning_value(&mut t, ts, -1.0).is_err());
         assert!(set_tuning_value(&mut t, ts, f64::NAN).is_err());
+        assert!(set_tuning_value(&mut t, ts, 1e9).is_err());
+    }
+
+    #[test]
+    fn the_default_tuning_lies_inside_the_declared_ranges() {
+        let t = Tuning::default();
+        for (i, name) in tuning_param_names().iter().enumerate() {
+            let v = tuning_value(&t, i).unwrap();
+            let (lo, hi) = tuning_range(i).unwrap();
+            assert!((lo..=hi).contains(&v), "{name} = {v} outside [{lo}, {hi}]");
+        }
     }
 }

@@ -1,0 +1,385 @@
+//! Issue 7, "Bad input": a fuzz harness over the whole receive path, socket-free. Datagram
+//! bytes go through the link's own decoder ([`decode_datagram`]), its addressing filter and its
+//! inbound translation; vehicle commands are applied by the SITL world at step boundaries
+//! exactly as `x4 sitl` applies them, and the world steps once per datagram. The datagrams are
+//! hostile: random bytes, truncated and bit-flipped frames, valid frames with bad CRCs, and
+//! valid frames of the messages the vehicle acts on whose fields are NaN, ±∞, ±1e9 or garbage.
+//!
+//! A hovering vehicle must not panic, must stay within 0.2 m of where it hovered, and must
+//! still land, arm and take off on normal commands afterwards.
+//!
+//! The default budget (20,000 datagrams) runs inside `cargo test`; run it long with
+//! `X4_FUZZ_CASES=1000000 X4_FUZZ_SEED=7 cargo test -p x4-tests --test fuzz_receive -- --nocapture`.
+
+use autopilot::link::frames::raw_v2;
+use autopilot::link::host::{Outgoing, ReplyTo, Request, VehicleLink, bus};
+use autopilot::link::inbound::{Decoded, Inbound, addressed_to, decode_datagram, translate};
+use autopilot::link::rates::LinkKind;
+use autopilot::vehicle::{
+    FlightMode, LandedState, Response, TangentPlane, Telemetry, VehicleCommand,
+};
+use mavlink::dialects::common::MavMessage;
+use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
+use std::time::Instant;
+
+/// xorshift64*: a seeded generator, so every failure replays.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    fn chance(&mut self, percent: u64) -> bool {
+        self.next() % 100 < percent
+    }
+    fn bytes(&mut self, n: usize) -> Vec<u8> {
+        (0..n).map(|_| self.next() as u8).collect()
+    }
+    fn noise(&mut self, max: usize) -> Vec<u8> {
+        let n = self.below(max);
+        self.bytes(n)
+    }
+    fn noise_at_least_one(&mut self, max: usize) -> Vec<u8> {
+        let n = 1 + self.below(max);
+        self.bytes(n)
+    }
+}
+
+/// Floats no handler may act on.
+const BAD: [f32; 10] = [
+    f32::NAN,
+    -f32::NAN,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    1e9,
+    -1e9,
+    f32::MAX,
+    f32::MIN,
+    3.0e38,
+    -7.5e8,
+];
+
+/// Messages the vehicle acts on, with (id, payload length, float slots) of their wire layout.
+const TARGETS: [(u32, usize, &[usize]); 5] = [
+    (76, 33, &[0, 4, 8, 12, 16, 20, 24]), // COMMAND_LONG
+    (75, 35, &[0, 4, 8, 12, 24]),         // COMMAND_INT
+    (84, 53, &[4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44]), // SET_POSITION_TARGET_LOCAL_NED
+    (86, 53, &[12, 16, 20, 24, 28, 32, 36, 40, 44]), // SET_POSITION_TARGET_GLOBAL_INT
+    (23, 23, &[0]),                       // PARAM_SET
+];
+
+/// Commands a fuzzed COMMAND_* carries (all with bad parameters), and some unknown ids.
+const COMMANDS: [u16; 16] = [
+    400, 22, 192, 178, 179, 246, 300, 420, 511, 512, 176, 520, 31_999, 0, 65_535, 183,
+];
+
+/// Other messages of the dialect, filled with random bytes under a valid CRC.
+const OTHERS: [u32; 14] = [0, 4, 11, 20, 21, 39, 40, 43, 44, 45, 47, 51, 69, 111];
+
+fn crc_extra(id: u32) -> u8 {
+    <MavMessage as mavlink::Message>::extra_crc(id)
+}
+
+/// A well-framed message the vehicle acts on, every number field bad.
+fn hostile_frame(r: &mut Rng, params: &[String]) -> Vec<u8> {
+    let (id, len, floats) = TARGETS[r.below(TARGETS.len())];
+    let mut p = r.bytes(len);
+    for &at in floats {
+        p[at..at + 4].copy_from_slice(&BAD[r.below(BAD.len())].to_le_bytes());
+    }
+    match id {
+        76 | 75 => {
+            let cmd = COMMANDS[r.below(COMMANDS.len())];
+            p[28..30].copy_from_slice(&cmd.to_le_bytes());
+            p[30] = [0, 1, 2][r.below(3)];
+            p[31] = [0, 1, 190][r.below(3)];
+            if id == 75 {
+                for at in [16, 20] {
+                    let v = [
+                        i32::MAX,
+                        i32::MIN,
+                        1_000_000_000,
+                        -1_000_000_000,
+                        r.next() as i32,
+                    ];
+                    p[at..at + 4].copy_from_slice(&v[r.below(v.len())].to_le_bytes());
+                }
+            }
+        }
+        84 | 86 => {
+            p[50] = [0, 1, 2][r.below(3)];
+            p[51] = [0, 1, 190][r.below(3)];
+        }
+        _ => {
+            p[4] = [0, 1][r.below(2)];
+            p[5] = [0, 1][r.below(2)];
+            let mut name = [0u8; 16];
+            if r.chance(80) {
+                let n = &params[r.below(params.len())];
+                name[..n.len()].copy_from_slice(n.as_bytes());
+            } else {
+                name.copy_from_slice(&r.bytes(16));
+            }
+            p[6..22].copy_from_slice(&name);
+            p[22] = [6, 9, r.next() as u8][r.below(3)];
+        }
+    }
+    raw_v2(255, 190, r.next() as u8, id, crc_extra(id), &p)
+}
+
+/// One hostile datagram.
+fn datagram(r: &mut Rng, params: &[String]) -> Vec<u8> {
+    let frame = |r: &mut Rng| {
+        if r.chance(70) {
+            hostile_frame(r, params)
+        } else {
+            let id = OTHERS[r.below(OTHERS.len())];
+            let n = 1 + r.below(60);
+            let p = r.bytes(n);
+            raw_v2(r.next() as u8, r.next() as u8, 0, id, crc_extra(id), &p)
+        }
+    };
+    match r.below(8) {
+        // valid frame, or several back to back
+        0 => frame(r),
+        1 => (0..2 + r.below(4)).flat_map(|_| frame(r)).collect(),
+        // bad CRC
+        2 => {
+            let mut f = frame(r);
+            let n = f.len();
+            f[n - 1 - r.below(2)] ^= 1 << r.below(8);
+            f
+        }
+        // truncated, maybe followed by a whole frame
+        3 => {
+            let mut f = frame(r);
+            f.truncate(r.below(f.len()));
+            if r.chance(50) {
+                f.extend(frame(r));
+            }
+            f
+        }
+        // bit flips anywhere, header included
+        4 => {
+            let mut f = frame(r);
+            for _ in 0..1 + r.below(8) {
+                let at = r.below(f.len());
+                f[at] ^= 1 << r.below(8);
+            }
+            f
+        }
+        // garbage around a frame
+        5 => {
+            let mut f = r.noise(40);
+            f.extend(frame(r));
+            f.extend(r.noise(40));
+            f
+        }
+        // noise with start markers and lengths that lie
+        6 => {
+            let mut f = r.noise_at_least_one(300);
+            for _ in 0..r.below(6) {
+                let at = r.below(f.len());
+                f[at] = [0xFD, 0xFE][r.below(2)];
+            }
+            f
+        }
+        _ => r.noise(600),
+    }
+}
+
+fn tel(link: &VehicleLink) -> Telemetry {
+    *link.telemetry.borrow()
+}
+
+/// What the receive path did with the datagrams.
+#[derive(Debug, Default)]
+struct Counts {
+    frames: usize,
+    unknown_commands: usize,
+    to_vehicle: usize,
+    accepted: usize,
+    refused: usize,
+    link: usize,
+    notices: usize,
+}
+
+/// The link's receive path for one datagram, socket-free: decode, filter, translate, and queue
+/// vehicle commands for the host (applied at the next step boundary).
+fn receive(
+    data: &[u8],
+    link: &VehicleLink,
+    plane: &TangentPlane,
+    c: &mut Counts,
+) -> Vec<VehicleCommand> {
+    let mut sent = Vec::new();
+    let own = tel(link).system_id;
+    for f in decode_datagram(data, own) {
+        c.frames += 1;
+        let msg = match f.decoded {
+            Decoded::Message(m) => *m,
+            Decoded::UnknownCommand(_) => {
+                c.unknown_commands += 1;
+                continue;
+            }
+        };
+        if !addressed_to(&msg, own) {
+            continue;
+        }
+        match translate(&msg, &tel(link), plane) {
+            Inbound::Vehicle(command, kind) => {
+                c.to_vehicle += 1;
+                sent.push(command.clone());
+                let reply = ReplyTo {
+                    link: LinkKind::Gcs,
+                    peer: "127.0.0.1:14550".parse().expect("an address"),
+                    system: f.system,
+                    component: f.component,
+                    kind,
+                };
+                let _ = link.requests.try_send(Request {
+                    vehicle: 0,
+                    command,
+                    reply,
+                });
+            }
+            Inbound::Notice(_) => c.notices += 1,
+            Inbound::Ignore => {}
+            _ => c.link += 1,
+        }
+    }
+    sent
+}
+
+/// A normal COMMAND_LONG to system 1's autopilot.
+fn command_long(command: u16, p: [f32; 7]) -> Vec<u8> {
+    let mut payload = [0u8; 33];
+    for (i, v) in p.iter().enumerate() {
+        payload[4 * i..4 * i + 4].copy_from_slice(&v.to_le_bytes());
+    }
+    payload[28..30].copy_from_slice(&command.to_le_bytes());
+    payload[30] = 1;
+    payload[31] = 1;
+    raw_v2(255, 190, 0, 76, crc_extra(76), &payload)
+}
+
+fn cases() -> usize {
+    std::env::var("X4_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000)
+}
+
+#[test]
+fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable() {
+    let seed = std::env::var("X4_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0x5EED_0007_u64);
+    let plane = TangentPlane::default();
+    let mut world = SitlWorld::new(&SitlOptions {
+        vehicles: 1,
+        plane,
+        ..SitlOptions::default()
+    });
+    let (links, mut host) = bus(&world.initial_telemetry());
+    let link = &links[0];
+    let mut outbox = link.outbox.subscribe();
+    let mut c = Counts::default();
+    let mut run = |world: &mut SitlWorld, host: &mut _, c: &mut Counts, steps: usize| {
+        for _ in 0..steps {
+            world.step(host);
+        }
+        while let Ok(o) = outbox.try_recv() {
+            if let Outgoing::Reply(_, resp) = o.as_ref() {
+                if *resp == Response::Accepted {
+                    c.accepted += 1;
+                } else {
+                    c.refused += 1;
+                }
+            }
+        }
+    };
+    let params: Vec<String> = {
+        let (v, _) = world.vehicle_mut(0).expect("one vehicle");
+        let p = v.params();
+        (0..p.count())
+            .filter_map(|i| p.get(i))
+            .map(|e| e.name)
+            .collect()
+    };
+
+    // take off and settle into a hover
+    run(&mut world, &mut host, &mut c, 10);
+    let _ = receive(
+        &command_long(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        link,
+        &plane,
+        &mut c,
+    );
+    let _ = receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
+    run(&mut world, &mut host, &mut c, 15_000);
+    let hover = tel(link);
+    assert_eq!(
+        (hover.landed, hover.mode),
+        (LandedState::InAir, FlightMode::Hold)
+    );
+    c = Counts::default();
+
+    // the attack: one hostile datagram per 1 ms step
+    let n = cases();
+    let mut r = Rng(seed | 1);
+    let mut worst: f64 = 0.0;
+    let mut accepted = Vec::new();
+    let t0 = Instant::now();
+    for _ in 0..n {
+        let d = datagram(&mut r, &params);
+        let sent = receive(&d, link, &plane, &mut c);
+        let before = c.accepted;
+        run(&mut world, &mut host, &mut c, 1);
+        if c.accepted > before && accepted.len() < 30 {
+            accepted.extend(sent);
+        }
+        let t = tel(link);
+        worst = worst.max((t.position - hover.position).norm());
+        assert!(
+            worst < 0.2,
+            "moved {worst:.3} m after {} frames; {c:?}; accepted {accepted:?}",
+            c.frames
+        );
+    }
+    let took = t0.elapsed();
+    let t = tel(link);
+    assert_eq!(
+        (t.armed, t.landed, t.mode),
+        (true, LandedState::InAir, FlightMode::Hold)
+    );
+    assert_eq!(c.accepted, 0, "hostile commands accepted: {accepted:?}");
+    eprintln!(
+        "fuzz: {n} datagrams (seed {seed:#x}) in {:.2} s: {c:?}; worst excursion {worst:.2e} m",
+        took.as_secs_f64()
+    );
+
+    // and it still does what it is told: land, disarm, arm, take off
+    let _ = receive(&command_long(21, [0.0; 7]), link, &plane, &mut c);
+    run(&mut world, &mut host, &mut c, 16_000);
+    let t = tel(link);
+    assert_eq!((t.armed, t.landed), (false, LandedState::OnGround), "{t:?}");
+    let _ = receive(
+        &command_long(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        link,
+        &plane,
+        &mut c,
+    );
+    let _ = receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
+    run(&mut world, &mut host, &mut c, 12_000);
+    let t = tel(link);
+    let alt = t.home.z - t.position.z;
+    assert!(t.armed && (alt - 2.5).abs() < 0.15, "altitude {alt}, {t:?}");
+}
