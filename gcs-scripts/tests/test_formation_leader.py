@@ -1,0 +1,91 @@
+"""The formation leader flies the chapter's section 7 through MAVLink alone (issue 6).
+
+`x4 sitl --vehicles 3 --scenario paper --speed 1`: the leader (system 250) arms the
+vehicles, hands them to OFFBOARD, streams the formation, sets the wind and injects the
+rotor-1 fault on follower 1 at t = 4 s. A pymavlink ground station on the GCS port
+computes the pairwise separations from GLOBAL_POSITION_INT: after the first 8 s their RMS
+error is at most 0.20 m for d = 3 m.
+"""
+
+import itertools
+import math
+import pathlib
+import re
+import sys
+import time
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+
+from pymavlink import mavutil  # noqa: E402
+from x4sitl import sitl  # noqa: E402
+
+D = 3.0
+# WGS-84 radii of curvature at the tangent plane's origin latitude, as the vehicles use
+A = 6378137.0
+E2 = 6.69437999014e-3
+T0 = re.compile(r"scenario time 0 = vehicle time ([0-9.]+) s")
+
+
+def _ned(lat0, lon0, m):
+    """GLOBAL_POSITION_INT as north, east, down metres from (lat0, lon0)."""
+    phi = math.radians(lat0)
+    s = 1.0 - E2 * math.sin(phi) ** 2
+    rn = A / math.sqrt(s)
+    rm = A * (1.0 - E2) / s ** 1.5
+    n = math.radians(m.lat * 1e-7 - lat0) * rm
+    e = math.radians(m.lon * 1e-7 - lon0) * rn * math.cos(phi)
+    return (n, e, -m.alt * 1e-3)
+
+
+def _scenario_zero(swarm, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for line in list(swarm.output):
+            m = T0.search(line)
+            if m:
+                return float(m[1])
+        time.sleep(0.05)
+    raise AssertionError("the leader never armed every vehicle:\n" + "\n".join(swarm.output))
+
+
+def test_paper_through_mavlink_keeps_the_triangle():
+    n = 3
+    with sitl(vehicles=n, speed=1.0, args=("--scenario", "paper")) as swarm:
+        gcs = mavutil.mavlink_connection(swarm.gcs_url, source_system=255, source_component=190)
+        try:
+            t0 = _scenario_zero(swarm, 15.0)
+            by_time = {}  # time_boot_ms -> {sysid: NED}; the vehicles step in lockstep
+            errors = []
+            flight = []  # sample before the scenario's end (10 s), the rest is the hold
+            lat0 = lon0 = None
+            deadline = time.monotonic() + 30.0
+            while time.monotonic() < deadline:
+                m = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=1.0)
+                if m is None:
+                    continue
+                sysid = m.get_srcSystem()
+                if not 1 <= sysid <= n:
+                    continue
+                t = m.time_boot_ms * 1e-3 - t0
+                if t > 12.0:
+                    break
+                if lat0 is None:
+                    lat0, lon0 = m.lat * 1e-7, m.lon * 1e-7
+                if t < 8.0:
+                    continue
+                fixes = by_time.setdefault(m.time_boot_ms, {})
+                fixes[sysid] = _ned(lat0, lon0, m)
+                if len(fixes) == n:
+                    for a, b in itertools.combinations(range(1, n + 1), 2):
+                        errors.append(math.dist(fixes[a], fixes[b]) - D)
+                        flight.append(t < 10.0)
+        finally:
+            gcs.close()
+    assert len(errors) >= 3 * 30, f"only {len(errors)} separation samples after 8 s"
+    rms = math.sqrt(sum(e * e for e in errors) / len(errors))
+    worst = max(abs(e) for e in errors)
+    during = [e for e, f in zip(errors, flight) if f]
+    rms_flight = math.sqrt(sum(e * e for e in during) / max(len(during), 1))
+    print(f"separation error after 8 s: RMS {rms:.3f} m, max {worst:.3f} m over {len(errors)} samples "
+          f"(8-10 s of flight alone: RMS {rms_flight:.3f} m; then the hold to 12 s)")
+    assert rms <= 0.20, f"separation RMS error {rms:.3f} m > 0.20 m"
