@@ -208,16 +208,32 @@ struct Counts {
     refused: usize,
     link: usize,
     notices: usize,
+    harmless: usize,
+    answered: usize,
 }
 
-/// The link's receive path for one datagram, socket-free: decode, filter, translate, and queue
-/// vehicle commands for the host (applied at the next step boundary).
-fn receive(
+/// A valid command that moves nothing: a reposition with every coordinate, the speed and the
+/// yaw unset (MAVLink's "stay here"), or clearing a mission that is not flown.
+fn harmless(c: &VehicleCommand) -> bool {
+    match c {
+        VehicleCommand::Reposition {
+            target,
+            speed: None,
+            yaw: None,
+        } => target.lat_deg.is_nan() && target.lon_deg.is_nan() && target.alt_m.is_nan(),
+        VehicleCommand::ClearMission | VehicleCommand::ReadParams(_) => true,
+        _ => false,
+    }
+}
+
+/// The link's receive path for one datagram, socket-free: decode, filter and translate; the
+/// vehicle's requests come back for the caller to queue for the host.
+fn translate_datagram(
     data: &[u8],
     link: &VehicleLink,
     plane: &TangentPlane,
     c: &mut Counts,
-) -> Vec<VehicleCommand> {
+) -> Vec<Request> {
     let mut sent = Vec::new();
     let own = tel(link).system_id;
     for f in decode_datagram(data, own) {
@@ -235,7 +251,6 @@ fn receive(
         match translate(&msg, &tel(link), plane) {
             Inbound::Vehicle(command, kind) => {
                 c.to_vehicle += 1;
-                sent.push(command.clone());
                 let reply = ReplyTo {
                     link: LinkKind::Gcs,
                     peer: "127.0.0.1:14550".parse().expect("an address"),
@@ -243,7 +258,7 @@ fn receive(
                     component: f.component,
                     kind,
                 };
-                let _ = link.requests.try_send(Request {
+                sent.push(Request {
                     vehicle: 0,
                     command,
                     reply,
@@ -255,6 +270,13 @@ fn receive(
         }
     }
     sent
+}
+
+/// The receive path with every request queued for the host (applied at the next step).
+fn receive(data: &[u8], link: &VehicleLink, plane: &TangentPlane, c: &mut Counts) {
+    for r in translate_datagram(data, link, plane, c) {
+        let _ = link.requests.try_send(r);
+    }
 }
 
 /// A normal COMMAND_LONG to system 1's autopilot.
@@ -298,10 +320,10 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
         }
         while let Ok(o) = outbox.try_recv() {
             if let Outgoing::Reply(_, resp) = o.as_ref() {
-                if *resp == Response::Accepted {
-                    c.accepted += 1;
-                } else {
-                    c.refused += 1;
+                match resp {
+                    Response::Accepted => c.accepted += 1,
+                    Response::Params { .. } | Response::Mission(_) => c.answered += 1,
+                    _ => c.refused += 1,
                 }
             }
         }
@@ -317,13 +339,13 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
 
     // take off and settle into a hover
     run(&mut world, &mut host, &mut c, 10);
-    let _ = receive(
+    receive(
         &command_long(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
         link,
         &plane,
         &mut c,
     );
-    let _ = receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
+    receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
     run(&mut world, &mut host, &mut c, 15_000);
     let hover = tel(link);
     assert_eq!(
@@ -334,17 +356,28 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
 
     // the attack: one hostile datagram per 1 ms step
     let n = cases();
-    let mut r = Rng(seed | 1);
+    let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
     let mut worst: f64 = 0.0;
     let mut accepted = Vec::new();
     let t0 = Instant::now();
     for _ in 0..n {
         let d = datagram(&mut r, &params);
-        let sent = receive(&d, link, &plane, &mut c);
-        let before = c.accepted;
-        run(&mut world, &mut host, &mut c, 1);
-        if c.accepted > before && accepted.len() < 30 {
-            accepted.extend(sent);
+        let requests = translate_datagram(&d, link, &plane, &mut c);
+        if requests.is_empty() {
+            run(&mut world, &mut host, &mut c, 1);
+        }
+        // one request per step, so each answer belongs to its command
+        for r in requests {
+            let command = r.command.clone();
+            let _ = link.requests.try_send(r);
+            let before = c.accepted;
+            run(&mut world, &mut host, &mut c, 1);
+            if c.accepted > before && harmless(&command) {
+                c.accepted = before;
+                c.harmless += 1;
+            } else if c.accepted > before && accepted.len() < 30 {
+                accepted.push(command);
+            }
         }
         let t = tel(link);
         worst = worst.max((t.position - hover.position).norm());
@@ -367,17 +400,17 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
     );
 
     // and it still does what it is told: land, disarm, arm, take off
-    let _ = receive(&command_long(21, [0.0; 7]), link, &plane, &mut c);
+    receive(&command_long(21, [0.0; 7]), link, &plane, &mut c);
     run(&mut world, &mut host, &mut c, 16_000);
     let t = tel(link);
     assert_eq!((t.armed, t.landed), (false, LandedState::OnGround), "{t:?}");
-    let _ = receive(
+    receive(
         &command_long(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
         link,
         &plane,
         &mut c,
     );
-    let _ = receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
+    receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
     run(&mut world, &mut host, &mut c, 12_000);
     let t = tel(link);
     let alt = t.home.z - t.position.z;

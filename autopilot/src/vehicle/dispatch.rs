@@ -417,6 +417,16 @@ impl Vehicle {
         if !self.flying() {
             return Response::Denied("Reposition denied: not flying (take off first)".into());
         }
+        // NaN means "keep this coordinate" (MAVLink's unset); anything else must be a place
+        for (field, v, limit) in [
+            ("latitude", target.lat_deg, 90.0),
+            ("longitude", target.lon_deg, 180.0),
+            ("altitude", target.alt_m, f64::MAX),
+        ] {
+            if v.is_infinite() || v.abs() > limit {
+                return Response::Denied(format!("Reposition denied: {field} {v} out of range"));
+            }
+        }
         let here = self.cfg.plane.to_geodetic(&self.here());
         let pick = |v: f64, h: f64| if v.is_finite() { v } else { h };
         let g = Geodetic {
@@ -532,3 +542,7 @@ impl Vehicle {
         Response::Accepted
     }
 }
+
+#[cfg(test)]
+#[path = "dispatch_tests.rs"]
+mod tests;
