@@ -244,6 +244,10 @@ fn translate_datagram(
                 c.unknown_commands += 1;
                 continue;
             }
+            Decoded::Malformed(_) => {
+                c.notices += 1;
+                continue;
+            }
         };
         if !addressed_to(&msg, own) {
             continue;

@@ -157,6 +157,7 @@ impl Endpoint {
                     self.text_to(crate::vehicle::Severity::Error, &why, from)
                         .await;
                 }
+                Decoded::Malformed(why) => self.notice(&why, from).await,
             }
         }
     }
@@ -211,17 +212,21 @@ impl Endpoint {
                     .await
             }
             Inbound::MissionAck => self.transfers.download_done(from),
-            Inbound::Notice(why) => {
-                let now = Instant::now();
-                if self
-                    .last_notice
-                    .is_none_or(|t| now - t > Duration::from_secs(1))
-                {
-                    self.last_notice = Some(now);
-                    self.text_to(crate::vehicle::Severity::Warning, &why, from)
-                        .await;
-                }
-            }
+            Inbound::Notice(why) => self.notice(&why, from).await,
+        }
+    }
+
+    /// Says `why` to `from` as a STATUSTEXT, at most once a second (a flood of bad messages
+    /// must not become a flood of answers).
+    async fn notice(&mut self, why: &str, from: SocketAddr) {
+        let now = Instant::now();
+        if self
+            .last_notice
+            .is_none_or(|t| now - t > Duration::from_secs(1))
+        {
+            self.last_notice = Some(now);
+            self.text_to(crate::vehicle::Severity::Warning, why, from)
+                .await;
         }
     }
 

@@ -28,7 +28,15 @@ pub enum Decoded {
     /// A COMMAND_* whose command id the dialect does not know, addressed to us: it must be
     /// answered UNSUPPORTED (never silence) with this command id.
     UnknownCommand(u16),
+    /// A message the vehicle acts on whose fields do not parse (an enum value or flag the
+    /// dialect does not define, such as an unknown coordinate_frame): worth a STATUSTEXT
+    /// naming the field rather than silence.
+    Malformed(String),
 }
+
+/// Ids of the messages the vehicle acts on (setpoints, parameters, mission transfer): a parse
+/// failure of one of these is reported, of anything else only skipped.
+const ACTED_ON: [u32; 14] = [84, 86, 23, 20, 21, 39, 40, 41, 43, 44, 45, 47, 51, 73];
 
 /// One frame of a datagram from a sender other than ourselves.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,13 +66,17 @@ pub fn decode_datagram(data: &[u8], own: u8) -> Vec<Frame> {
         }
         let decoded = match MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) {
             Ok(msg) => Decoded::Message(Box::new(msg)),
-            Err(_) => match command_header(raw.message_id(), raw.payload()) {
+            Err(e) => match command_header(raw.message_id(), raw.payload()) {
                 Some((cmd, ts, tc))
                     if (ts == 0 || ts == own) && (tc == 0 || tc == AUTOPILOT_COMPONENT) =>
                 {
                     Decoded::UnknownCommand(cmd)
                 }
-                _ => continue,
+                Some(_) => continue,
+                None if ACTED_ON.contains(&raw.message_id()) => {
+                    Decoded::Malformed(format!("Message {} rejected: {e}", raw.message_id()))
+                }
+                None => continue,
             },
         };
         out.push(Frame {

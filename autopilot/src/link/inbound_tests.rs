@@ -185,3 +185,67 @@ fn legacy_mission_items_become_int_items() {
     assert_eq!(item.command, 16);
     assert!((from_int(item.x, 3) - 47.397_742).abs() < 1e-5);
 }
+
+#[test]
+fn undefined_type_mask_bits_are_refused_by_name() {
+    let s = mav::SET_POSITION_TARGET_LOCAL_NED_DATA {
+        type_mask: mav::PositionTargetTypemask::from_bits_retain(0x09F8 | 0x4000),
+        coordinate_frame: mav::MavFrame::MAV_FRAME_LOCAL_NED,
+        target_system: 1,
+        ..Default::default()
+    };
+    match translate(
+        &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s),
+        &tel(),
+        &TangentPlane::default(),
+    ) {
+        Inbound::Notice(why) => assert!(why.contains("type_mask"), "{why}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn datagrams_decode_frame_by_frame_and_bad_ones_are_skipped_or_named() {
+    use crate::link::frames::{encode, raw_v2};
+    let hb = MavMessage::HEARTBEAT(mav::HEARTBEAT_DATA::default());
+    let ping = MavMessage::PARAM_REQUEST_LIST(mav::PARAM_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+    });
+    let mut d = encode(255, 190, 0, &hb);
+    let mut bad_crc = encode(255, 190, 1, &ping);
+    let n = bad_crc.len();
+    bad_crc[n - 1] ^= 0x55;
+    d.extend(&bad_crc);
+    d.extend([0xFD, 0x40, 0, 0]); // a truncated header
+    d.extend(encode(1, 1, 2, &hb)); // our own echo
+    d.extend(encode(255, 190, 3, &ping));
+    // SET_POSITION_TARGET_LOCAL_NED with coordinate_frame 200 (no such MAV_FRAME)
+    let mut p = [0u8; 53];
+    p[50] = 1;
+    p[52] = 200;
+    let extra = <MavMessage as mavlink::Message>::extra_crc(84);
+    d.extend(raw_v2(255, 190, 4, 84, extra, &p));
+    let frames = decode_datagram(&d, 1);
+    let kinds: Vec<_> = frames.iter().map(|f| &f.decoded).collect();
+    assert_eq!(kinds.len(), 3, "{kinds:?}");
+    assert!(matches!(kinds[0], Decoded::Message(m) if matches!(**m, MavMessage::HEARTBEAT(_))));
+    assert!(matches!(kinds[1], Decoded::Message(m) if **m == ping));
+    match kinds[2] {
+        Decoded::Malformed(why) => assert!(why.contains("MavFrame") && why.contains("84"), "{why}"),
+        other => panic!("{other:?}"),
+    }
+    // a COMMAND_LONG of a command id the dialect does not know is named for the ACK
+    let mut c = [0u8; 33];
+    c[28..30].copy_from_slice(&31_999u16.to_le_bytes());
+    c[30] = 1;
+    let extra = <MavMessage as mavlink::Message>::extra_crc(76);
+    let f = decode_datagram(&raw_v2(255, 190, 0, 76, extra, &c), 1);
+    assert_eq!(f[0].decoded, Decoded::UnknownCommand(31_999));
+    // addressed to another vehicle or component: dropped
+    let other = MavMessage::PARAM_REQUEST_LIST(mav::PARAM_REQUEST_LIST_DATA {
+        target_system: 2,
+        target_component: 1,
+    });
+    assert!(!addressed_to(&other, 1) && addressed_to(&ping, 1));
+}

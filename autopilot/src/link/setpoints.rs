@@ -36,9 +36,19 @@ fn check(name: &'static str, v: &[f32]) -> Result<(), String> {
     }
 }
 
+/// The type_mask bits MAVLink defines (position, velocity, acceleration, force, yaw, yaw
+/// rate); a mask with others set was built for some other meaning and is refused whole.
+const DEFINED: u16 = (1 << 12) - 1;
+
 /// Splits the used parts; `here` fills position axes the mask leaves out when others are given.
 fn parts(p: &Parts, here: Vector3<f64>) -> Result<OffboardSetpoint, String> {
     let m = p.mask;
+    if m & !DEFINED != 0 {
+        return Err(format!(
+            "Offboard setpoint rejected: type_mask bits {:#06x} are not defined",
+            m & !DEFINED
+        ));
+    }
     let mut sp = OffboardSetpoint::default();
     if m & IGNORE_POS != IGNORE_POS {
         let mut pos = here;
