@@ -4,6 +4,7 @@
 use autopilot::formation::{SlotIndex, SpatialGrid};
 use nalgebra::Vector3;
 use serde::Serialize;
+use std::collections::HashMap;
 
 /// RMS and maximum of a non-negative quantity over a time window.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -166,6 +167,9 @@ pub struct MetricsRecorder {
     pairs: Vec<PairMetrics>,
     /// Indices into `pairs` scored at this step.
     active: Vec<usize>,
+    /// Where each (pair, nominal distance bits) sits in `pairs`, so a new layout of a large
+    /// swarm finds its pairs in O(P) instead of searching the list for each (O(P²)).
+    pair_index: HashMap<((usize, usize), u64), usize>,
     /// Changes of the layout after the first, with their settling.
     pub changes: Vec<LayoutChange>,
     /// The closest approach of any two vehicles so far (checked every 10 ms).
@@ -195,6 +199,7 @@ impl MetricsRecorder {
             vehicles,
             pairs: Vec::new(),
             active: Vec::new(),
+            pair_index: HashMap::new(),
             changes: Vec::new(),
             closest: None,
             layouts_seen: 0,
@@ -217,21 +222,20 @@ impl MetricsRecorder {
         self.active.clear();
         for (a, b, nominal) in pairs {
             let pair = (a.min(b), a.max(b));
-            let i = match self
-                .pairs
-                .iter()
-                .position(|p| p.pair == pair && p.nominal == nominal)
-            {
-                Some(i) => i,
-                None => {
-                    self.pairs.push(PairMetrics {
-                        pair,
-                        nominal,
-                        error: WindowStat::default(),
-                    });
-                    self.pairs.len() - 1
-                }
-            };
+            // Keyed by the bits of `nominal`: the same as comparing with == for every
+            // distance a layout can have (finite and, being a spacing, never −0).
+            let next = self.pairs.len();
+            let i = *self
+                .pair_index
+                .entry((pair, nominal.to_bits()))
+                .or_insert(next);
+            if i == next {
+                self.pairs.push(PairMetrics {
+                    pair,
+                    nominal,
+                    error: WindowStat::default(),
+                });
+            }
             self.active.push(i);
         }
     }
