@@ -4,7 +4,8 @@
 vehicles, hands them to OFFBOARD, streams the formation, sets the wind and injects the
 rotor-1 fault on follower 1 at t = 4 s. A pymavlink ground station on the GCS port
 computes the pairwise separations from GLOBAL_POSITION_INT: after the first 8 s their RMS
-error is at most 0.20 m for d = 3 m.
+error is at most 0.20 m for d = 3 m. The same for `--scenario formation --vehicles 10` over
+its 18 nearest-neighbour pairs.
 """
 
 import itertools
@@ -13,6 +14,8 @@ import pathlib
 import re
 import sys
 import time
+
+import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
@@ -37,6 +40,13 @@ def _ned(lat0, lon0, m):
     return (n, e, -m.alt * 1e-3)
 
 
+def _home_ned(lat0, lon0, h):
+    """HOME_POSITION as north, east, down metres from (lat0, lon0)."""
+    class G:
+        lat, lon, alt = h.latitude, h.longitude, h.altitude
+    return _ned(lat0, lon0, G)
+
+
 def _scenario_zero(swarm, timeout):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -48,16 +58,32 @@ def _scenario_zero(swarm, timeout):
     raise AssertionError("the leader never armed every vehicle:\n" + "\n".join(swarm.output))
 
 
-def test_paper_through_mavlink_keeps_the_triangle():
-    n = 3
-    with sitl(vehicles=n, speed=1.0, args=("--scenario", "paper")) as swarm:
+def _neighbours(homes, n):
+    """Nearest-neighbour pairs of the lattice, from where the vehicles stand on the ground
+    (below their slots): neighbours stand at most d apart horizontally, the next ring well
+    beyond 1.25·d; chosen before the flight, so a pair that drifts apart still counts."""
+    return [(a, b) for a, b in itertools.combinations(range(1, n + 1), 2)
+            if math.dist(homes[a][:2], homes[b][:2]) < 1.25 * D]
+
+
+@pytest.mark.parametrize("n, scenario", [(3, "paper"), (10, "formation")])
+def test_formation_through_mavlink_keeps_its_separations(n, scenario):
+    with sitl(vehicles=n, speed=1.0, args=("--scenario", scenario)) as swarm:
         gcs = mavutil.mavlink_connection(swarm.gcs_url, source_system=255, source_component=190)
         try:
             t0 = _scenario_zero(swarm, 15.0)
+            homes = {}
+            while len(homes) < n:
+                m = gcs.recv_match(type="HOME_POSITION", blocking=True, timeout=5.0)
+                assert m is not None, "no HOME_POSITION from every vehicle"
+                if 1 <= m.get_srcSystem() <= n:
+                    homes[m.get_srcSystem()] = m
+            lat0, lon0 = homes[1].latitude * 1e-7, homes[1].longitude * 1e-7
+            pairs = _neighbours({k: _home_ned(lat0, lon0, h) for k, h in homes.items()}, n)
+            assert len(pairs) == {3: 3, 10: 18}[n], pairs
             by_time = {}  # time_boot_ms -> {sysid: NED}; the vehicles step in lockstep
             errors = []
-            flight = []  # sample before the scenario's end (10 s), the rest is the hold
-            lat0 = lon0 = None
+            flight = []  # whether the sample is from 8-10 s (else 10-12 s)
             deadline = time.monotonic() + 30.0
             while time.monotonic() < deadline:
                 m = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=1.0)
@@ -69,23 +95,21 @@ def test_paper_through_mavlink_keeps_the_triangle():
                 t = m.time_boot_ms * 1e-3 - t0
                 if t > 12.0:
                     break
-                if lat0 is None:
-                    lat0, lon0 = m.lat * 1e-7, m.lon * 1e-7
                 if t < 8.0:
                     continue
                 fixes = by_time.setdefault(m.time_boot_ms, {})
                 fixes[sysid] = _ned(lat0, lon0, m)
                 if len(fixes) == n:
-                    for a, b in itertools.combinations(range(1, n + 1), 2):
+                    for a, b in pairs:
                         errors.append(math.dist(fixes[a], fixes[b]) - D)
                         flight.append(t < 10.0)
         finally:
             gcs.close()
-    assert len(errors) >= 3 * 30, f"only {len(errors)} separation samples after 8 s"
+    assert len(errors) >= len(pairs) * 30, f"only {len(errors)} separation samples after 8 s"
     rms = math.sqrt(sum(e * e for e in errors) / len(errors))
     worst = max(abs(e) for e in errors)
     during = [e for e, f in zip(errors, flight) if f]
-    rms_flight = math.sqrt(sum(e * e for e in during) / max(len(during), 1))
-    print(f"separation error after 8 s: RMS {rms:.3f} m, max {worst:.3f} m over {len(errors)} samples "
-          f"(8-10 s of flight alone: RMS {rms_flight:.3f} m; then the hold to 12 s)")
+    rms_early = math.sqrt(sum(e * e for e in during) / max(len(during), 1))
+    print(f"{scenario}, {n} vehicles, {len(pairs)} pairs: separation error after 8 s: RMS {rms:.3f} m, max {worst:.3f} m over {len(errors)} samples "
+          f"(8-10 s alone: RMS {rms_early:.3f} m)")
     assert rms <= 0.20, f"separation RMS error {rms:.3f} m > 0.20 m"
