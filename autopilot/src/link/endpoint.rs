@@ -80,8 +80,10 @@ pub async fn run(
     loop {
         tokio::select! {
             r = ep.sock.recv_from(&mut buf) => {
-                if let Ok((n, from)) = r {
-                    ep.datagram(&buf[..n], from).await;
+                if let Ok((n, from)) = r
+                    && let Some(data) = buf.get(..n)
+                {
+                    ep.datagram(data, from).await;
                 }
             }
             _ = tick.tick() => ep.tick(&mut due).await,

@@ -32,15 +32,15 @@ pub fn raw_v2(
     crc_extra: u8,
     payload: &[u8],
 ) -> Vec<u8> {
-    let mut len = payload.len();
-    while len > 1 && payload[len - 1] == 0 {
-        len -= 1;
-    }
-    let mut f = Vec::with_capacity(12 + len);
-    f.extend_from_slice(&[0xFD, len as u8, 0, 0, seq, system, component]);
-    f.extend_from_slice(&id.to_le_bytes()[..3]);
-    f.extend_from_slice(&payload[..len]);
-    let crc = mavlink::calculate_crc(&f[1..], crc_extra);
+    // at most 255 bytes (the length is one byte), at least one kept when all are zero
+    let keep = payload.iter().rposition(|&b| b != 0).map_or(1, |i| i + 1);
+    let body: Vec<u8> = payload.iter().copied().take(keep.min(255)).collect();
+    let mut f = Vec::with_capacity(12 + body.len());
+    f.extend_from_slice(&[0xFD, body.len() as u8, 0, 0, seq, system, component]);
+    let [a, b, c, _] = id.to_le_bytes();
+    f.extend_from_slice(&[a, b, c]);
+    f.extend_from_slice(&body);
+    let crc = mavlink::calculate_crc(f.get(1..).unwrap_or_default(), crc_extra);
     f.extend_from_slice(&crc.to_le_bytes());
     f
 }
@@ -62,8 +62,9 @@ pub fn command_header(message_id: u32, payload: &[u8]) -> Option<(u16, u8, u8)> 
         return None;
     }
     let mut p = [0u8; 35];
-    let n = payload.len().min(p.len());
-    p[..n].copy_from_slice(&payload[..n]);
+    for (d, s) in p.iter_mut().zip(payload) {
+        *d = *s;
+    }
     Some((u16::from_le_bytes([p[28], p[29]]), p[30], p[31]))
 }
 

@@ -157,8 +157,8 @@ pub enum Inbound {
 }
 
 fn name16(id: &[u8]) -> String {
-    let end = id.iter().position(|&b| b == 0).unwrap_or(id.len());
-    String::from_utf8_lossy(&id[..end]).into_owned()
+    let name: Vec<u8> = id.iter().copied().take_while(|&b| b != 0).collect();
+    String::from_utf8_lossy(&name).into_owned()
 }
 
 /// Degrees of a MISSION_ITEM coordinate to the INT form's integer (1e7 for global frames,

@@ -2,12 +2,17 @@
 //! translating messages to and from the plain commands and telemetry of [`crate::vehicle`].
 //! The only async code of the crate, behind the default-on `link` feature.
 
+// Every byte here may come off the network: no unwrap, no unchecked indexing (the tests may).
+#![deny(clippy::unwrap_used, clippy::indexing_slicing)]
+
 mod answers;
 pub mod commands;
 pub mod endpoint;
 pub mod frames;
 pub mod host;
 pub mod inbound;
+// the formation leader's own work in progress: to be brought under the deny above
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
 pub mod leader;
 pub mod leader_msgs;
 pub mod outbound;

@@ -326,7 +326,9 @@ pub fn status_text(severity: Severity, text: &str, id: u16) -> Vec<MavMessage> {
         .enumerate()
         .map(|(i, c)| {
             let mut buf = [0u8; 50];
-            buf[..c.len()].copy_from_slice(c);
+            for (b, &x) in buf.iter_mut().zip(c.iter()) {
+                *b = x;
+            }
             MavMessage::STATUSTEXT(mav::STATUSTEXT_DATA {
                 severity: sev,
                 text: buf.into(),

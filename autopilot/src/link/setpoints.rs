@@ -52,20 +52,20 @@ fn parts(p: &Parts, here: Vector3<f64>) -> Result<OffboardSetpoint, String> {
     let mut sp = OffboardSetpoint::default();
     if m & IGNORE_POS != IGNORE_POS {
         let mut pos = here;
-        for i in 0..3 {
+        for (i, (axis, &v)) in pos.iter_mut().zip(&p.pos).enumerate() {
             if m & (1 << i) == 0 {
-                check("position", &[p.pos[i]])?;
-                pos[i] = p.pos[i].into();
+                check("position", &[v])?;
+                *axis = v.into();
             }
         }
         sp.position = Some(pos);
     }
     if m & IGNORE_VEL != IGNORE_VEL {
         let mut vel = Vector3::zeros();
-        for i in 0..3 {
+        for (i, (axis, &v)) in vel.iter_mut().zip(&p.vel).enumerate() {
             if m & (1 << (i + 3)) == 0 {
-                check("velocity", &[p.vel[i]])?;
-                vel[i] = p.vel[i].into();
+                check("velocity", &[v])?;
+                *axis = v.into();
             }
         }
         sp.velocity = Some(vel);
