@@ -228,6 +228,7 @@ impl Vehicle {
                         MissionError::Unsupported { .. } => 3,
                         MissionError::UnsupportedFrame { .. } => 1,
                         MissionError::Invalid { .. } => 5,
+                        MissionError::OutOfRange { result, .. } => result,
                     },
                     reason: format!("Mission rejected: {e}"),
                 },

@@ -94,7 +94,24 @@ pub enum MissionError {
         /// Which value.
         what: &'static str,
     },
+    /// A coordinate or parameter is a number the vehicle cannot fly: off the globe, beyond the
+    /// reach or speed limits (MAV_MISSION_INVALID_PARAM1..7 by field).
+    #[error("mission item {seq}: {what} is out of range")]
+    OutOfRange {
+        /// Item index.
+        seq: u16,
+        /// Which value.
+        what: &'static str,
+        /// The MAV_MISSION_RESULT naming the field.
+        result: u8,
+    },
 }
+
+/// Farthest a local-frame item may lie from the local origin, and the highest altitude of
+/// any item, m: the same reach as a reposition, so a mission cannot fly where a command can't.
+const MAX_ITEM_REACH: f64 = 10_000.0;
+/// Fastest DO_CHANGE_SPEED, m/s (the top of MPC_XY_CRUISE's range).
+const MAX_ITEM_SPEED: f32 = 5.0;
 
 impl MissionItem {
     /// Whether this item moves the vehicle somewhere (its position matters).
@@ -123,6 +140,35 @@ impl MissionItem {
         }
         if self.is_nav() && !self.z.is_finite() {
             return Err(MissionError::Invalid { seq, what: "z" });
+        }
+        let out = |what, result| Err(MissionError::OutOfRange { seq, what, result });
+        if self.is_nav() {
+            let local = self.frame == 1;
+            let (x, y) = (f64::from(self.x), f64::from(self.y));
+            if local && (x * 1e-4).hypot(y * 1e-4) > MAX_ITEM_REACH {
+                return out("x, y (local position)", 9);
+            }
+            if !local && x.abs() > 90e7 {
+                return out("x (latitude)", 9);
+            }
+            if !local && y.abs() > 180e7 {
+                return out("y (longitude)", 10);
+            }
+            if f64::from(self.z).abs() > MAX_ITEM_REACH {
+                return out("z (altitude)", 11);
+            }
+            // param1 is the hold time; NaN means "default"
+            let hold = self.params[0];
+            if !hold.is_nan() && !(0.0..=3600.0).contains(&hold) {
+                return out("param1 (hold time)", 6);
+            }
+        }
+        if self.command == DO_CHANGE_SPEED {
+            let speed = self.params[1];
+            // −1 is MAVLink's "no change"
+            if !(speed == -1.0 || speed > 0.0 && speed <= MAX_ITEM_SPEED) {
+                return out("param2 (speed)", 7);
+            }
         }
         Ok(())
     }
@@ -280,5 +326,37 @@ mod tests {
         assert_eq!(here, Some(Vector3::new(1.0, 2.0, -3.0)));
         assert!(!m.advance());
         assert!(m.advance() && m.finished());
+    }
+
+    #[test]
+    fn items_beyond_the_globe_the_reach_or_the_limits_are_refused_by_field() {
+        let o = TangentPlane::default().origin();
+        let (lat, lon) = ((o.lat_deg * 1e7) as i32, (o.lon_deg * 1e7) as i32);
+        let check = |it: MissionItem| match it.check(0) {
+            Err(MissionError::OutOfRange { what, result, .. }) => (what, result),
+            other => panic!("{it:?}: {other:?}"),
+        };
+        assert_eq!(check(wp(i32::MAX, lon, 5.0)).1, 9);
+        assert_eq!(check(wp(lat, -1_900_000_000, 5.0)).1, 10);
+        assert_eq!(check(wp(lat, lon, 1e9)), ("z (altitude)", 11));
+        let mut local = wp(1_000_000_000, 0, -5.0);
+        local.frame = 1;
+        assert!(check(local).0.contains("local"));
+        let mut hold = wp(lat, lon, 5.0);
+        hold.params[0] = f32::INFINITY;
+        assert!(check(hold).0.contains("hold"));
+        let mut speed = wp(0, 0, 0.0);
+        speed.command = DO_CHANGE_SPEED;
+        for s in [f32::NAN, 1e9, 0.0, -3.0] {
+            speed.params[1] = s;
+            assert!(check(speed).0.contains("speed"), "{s}");
+        }
+        for s in [-1.0, 2.0, 5.0] {
+            speed.params[1] = s;
+            assert!(speed.check(0).is_ok(), "{s}");
+        }
+        let mut fine = wp(lat, lon, 5.0);
+        fine.params[0] = f32::NAN;
+        assert!(fine.check(0).is_ok());
     }
 }
