@@ -5,10 +5,13 @@
 //! hostile: random bytes, truncated and bit-flipped frames, valid frames with bad CRCs, and
 //! valid frames of the messages the vehicle acts on whose fields are NaN, ±∞, ±1e9 or garbage.
 //!
-//! A hovering vehicle must not panic, must stay within 0.2 m of where it hovered, and must
-//! still land, arm and take off on normal commands afterwards.
+//! A hovering vehicle, first in Hold and then flying Offboard on a companion's setpoint stream
+//! (where a setpoint that slipped through would be flown), must not panic, must stay within
+//! 0.2 m of where it hovered and stay in its mode, must accept none of the hostile commands
+//! (only a "stay here" reposition, a mission clear or a read may pass), and must still land,
+//! arm and take off on normal commands afterwards.
 //!
-//! The default budget (20,000 datagrams) runs inside `cargo test`; run it long with
+//! The default budget (20,000 datagrams per phase) runs inside `cargo test`; run it long with
 //! `X4_FUZZ_CASES=1000000 X4_FUZZ_SEED=7 cargo test -p x4-tests --test fuzz_receive -- --nocapture`.
 
 use autopilot::link::frames::raw_v2;
@@ -100,6 +103,7 @@ fn hostile_frame(r: &mut Rng, params: &[String]) -> Vec<u8> {
             p[30] = [0, 1, 2][r.below(3)];
             p[31] = [0, 1, 190][r.below(3)];
             if id == 75 {
+                p[32] = [0, 3, 6, 10, r.next() as u8][r.below(5)];
                 for at in [16, 20] {
                     let v = [
                         i32::MAX,
@@ -115,6 +119,14 @@ fn hostile_frame(r: &mut Rng, params: &[String]) -> Vec<u8> {
         84 | 86 => {
             p[50] = [0, 1, 2][r.below(3)];
             p[51] = [0, 1, 190][r.below(3)];
+            // mostly masks and frames that parse, so the setpoint checks are reached
+            let masks = [0x09F8, 0x0DC7, 0x0C3F, 0x0000, 0x0DFF, r.next() as u16];
+            p[48..50].copy_from_slice(&masks[r.below(masks.len())].to_le_bytes());
+            p[52] = if id == 84 {
+                [1, 7, 8, 9, r.next() as u8][r.below(5)]
+            } else {
+                [0, 5, 3, 6, 10, 11, r.next() as u8][r.below(7)]
+            };
         }
         _ => {
             p[4] = [0, 1][r.below(2)];
@@ -295,6 +307,23 @@ fn command_long(command: u16, p: [f32; 7]) -> Vec<u8> {
     raw_v2(255, 190, 0, 76, crc_extra(76), &payload)
 }
 
+/// System id of the well-behaved offboard companion whose setpoints keep the vehicle in
+/// Offboard during the attack (its answers are not the attack's).
+const KEEPALIVE: u8 = 254;
+
+/// A SET_POSITION_TARGET_LOCAL_NED holding local position `p` (LOCAL_NED, position only).
+fn hold_setpoint(p: [f32; 3]) -> Vec<u8> {
+    let mut payload = [0u8; 53];
+    for (i, v) in p.iter().enumerate() {
+        payload[4 + 4 * i..8 + 4 * i].copy_from_slice(&v.to_le_bytes());
+    }
+    payload[48..50].copy_from_slice(&0x0DF8u16.to_le_bytes());
+    payload[50] = 1;
+    payload[51] = 1;
+    payload[52] = 1;
+    raw_v2(KEEPALIVE, 191, 0, 84, crc_extra(84), &payload)
+}
+
 fn cases() -> usize {
     std::env::var("X4_FUZZ_CASES")
         .ok()
@@ -323,7 +352,9 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
             world.step(host);
         }
         while let Ok(o) = outbox.try_recv() {
-            if let Outgoing::Reply(_, resp) = o.as_ref() {
+            if let Outgoing::Reply(to, resp) = o.as_ref()
+                && to.system != KEEPALIVE
+            {
                 match resp {
                     Response::Accepted => c.accepted += 1,
                     Response::Params { .. } | Response::Mission(_) => c.answered += 1,
@@ -358,50 +389,84 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
     );
     c = Counts::default();
 
-    // the attack: one hostile datagram per 1 ms step
+    // the attack, first on a vehicle holding in Hold, then on one flying Offboard (where
+    // setpoints are obeyed): one hostile datagram per 1 ms step
     let n = cases();
     let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
-    let mut worst: f64 = 0.0;
-    let mut accepted = Vec::new();
-    let t0 = Instant::now();
-    for _ in 0..n {
-        let d = datagram(&mut r, &params);
-        let requests = translate_datagram(&d, link, &plane, &mut c);
-        if requests.is_empty() {
-            run(&mut world, &mut host, &mut c, 1);
-        }
-        // one request per step, so each answer belongs to its command
-        for r in requests {
-            let command = r.command.clone();
-            let _ = link.requests.try_send(r);
-            let before = c.accepted;
-            run(&mut world, &mut host, &mut c, 1);
-            if c.accepted > before && harmless(&command) {
-                c.accepted = before;
-                c.harmless += 1;
-            } else if c.accepted > before && accepted.len() < 30 {
-                accepted.push(command);
+    for phase in [FlightMode::Hold, FlightMode::Offboard] {
+        let local = hover.position - hover.local_origin;
+        let keep = hold_setpoint([local.x as f32, local.y as f32, local.z as f32]);
+        let to_offboard = command_long(176, [1.0, 6.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        if phase == FlightMode::Offboard {
+            for _ in 0..10 {
+                receive(&keep, link, &plane, &mut c);
+                run(&mut world, &mut host, &mut c, 20);
             }
+            receive(&to_offboard, link, &plane, &mut c);
+            for _ in 0..50 {
+                receive(&keep, link, &plane, &mut c);
+                run(&mut world, &mut host, &mut c, 20);
+            }
+            assert_eq!(tel(link).mode, FlightMode::Offboard);
         }
+        let start = tel(link).position;
+        c = Counts::default();
+        let mut worst: f64 = 0.0;
+        let mut accepted = Vec::new();
+        let t0 = Instant::now();
+        for i in 0..n {
+            if phase == FlightMode::Offboard && i % 50 == 0 {
+                receive(&keep, link, &plane, &mut Counts::default());
+            }
+            let d = datagram(&mut r, &params);
+            let requests = translate_datagram(&d, link, &plane, &mut c);
+            if requests.is_empty() {
+                run(&mut world, &mut host, &mut c, 1);
+            }
+            let this: Vec<VehicleCommand> = requests.iter().map(|r| r.command.clone()).collect();
+            // one request per step, so each answer belongs to its command
+            for r in requests {
+                let command = r.command.clone();
+                let _ = link.requests.try_send(r);
+                let before = c.accepted;
+                run(&mut world, &mut host, &mut c, 1);
+                if c.accepted > before && harmless(&command) {
+                    c.accepted = before;
+                    c.harmless += 1;
+                    // "stay here" is a legitimate switch to Hold: go back to Offboard
+                    if phase == FlightMode::Offboard && tel(link).mode != phase {
+                        receive(&keep, link, &plane, &mut Counts::default());
+                        receive(&to_offboard, link, &plane, &mut Counts::default());
+                        run(&mut world, &mut host, &mut Counts::default(), 1);
+                    }
+                } else if c.accepted > before && accepted.len() < 30 {
+                    accepted.push(command);
+                }
+            }
+            let t = tel(link);
+            worst = worst.max((t.position - start).norm());
+            assert_eq!(t.mode, phase, "datagram {i}: mode left after {this:?}");
+            assert!(
+                worst < 0.2,
+                "{phase:?}: moved {worst:.3} m after {} frames; {c:?}; accepted {accepted:?}",
+                c.frames
+            );
+        }
+        let took = t0.elapsed();
         let t = tel(link);
-        worst = worst.max((t.position - hover.position).norm());
-        assert!(
-            worst < 0.2,
-            "moved {worst:.3} m after {} frames; {c:?}; accepted {accepted:?}",
-            c.frames
+        assert_eq!(
+            (t.armed, t.landed, t.mode),
+            (true, LandedState::InAir, phase)
+        );
+        assert_eq!(
+            c.accepted, 0,
+            "{phase:?}: hostile commands accepted: {accepted:?}"
+        );
+        eprintln!(
+            "fuzz {phase:?}: {n} datagrams (seed {seed:#x}) in {:.2} s: {c:?}; worst excursion {worst:.2e} m",
+            took.as_secs_f64()
         );
     }
-    let took = t0.elapsed();
-    let t = tel(link);
-    assert_eq!(
-        (t.armed, t.landed, t.mode),
-        (true, LandedState::InAir, FlightMode::Hold)
-    );
-    assert_eq!(c.accepted, 0, "hostile commands accepted: {accepted:?}");
-    eprintln!(
-        "fuzz: {n} datagrams (seed {seed:#x}) in {:.2} s: {c:?}; worst excursion {worst:.2e} m",
-        took.as_secs_f64()
-    );
 
     // and it still does what it is told: land, disarm, arm, take off
     receive(&command_long(21, [0.0; 7]), link, &plane, &mut c);
