@@ -145,6 +145,18 @@ pub fn translate_command(c: &Cmd, t: &Telemetry, plane: &TangentPlane) -> Inboun
             z
         }
     };
+    // a COMMAND_INT position in a frame other than a global one would be read as degrees
+    // when it is metres (or nothing): refused rather than guessed
+    if matches!(id, 22 | 179 | 192)
+        && let Some(f) = c.frame
+        && !matches!(f, 0 | 3 | 5 | 6 | 10 | 11)
+    {
+        return refuse(
+            id,
+            mav::MavResult::MAV_RESULT_DENIED,
+            format!("Command {id} denied: frame {f} is not a global frame"),
+        );
+    }
     match id {
         400 => match c.p[0] {
             1.0 => to_vehicle(V::Arm {

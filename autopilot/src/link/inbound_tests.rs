@@ -249,3 +249,35 @@ fn datagrams_decode_frame_by_frame_and_bad_ones_are_skipped_or_named() {
     });
     assert!(!addressed_to(&other, 1) && addressed_to(&ping, 1));
 }
+
+#[test]
+fn positional_command_ints_in_a_non_global_frame_are_denied_naming_the_frame() {
+    use crate::link::commands::{Cmd, translate_command};
+    let plane = TangentPlane::default();
+    for (frame, ok) in [
+        (6, true),
+        (3, true),
+        (0, true),
+        (1, false),
+        (2, false),
+        (8, false),
+    ] {
+        let c = Cmd {
+            command: 192,
+            p: [f32::NAN; 4],
+            x: 47.39,
+            y: 8.54,
+            z: 5.0,
+            frame: Some(frame),
+        };
+        match translate_command(&c, &tel(), &plane) {
+            Inbound::Vehicle(VehicleCommand::Reposition { .. }, _) => assert!(ok, "{frame}"),
+            Inbound::Link(LinkCommand::Ack { result, why, .. }) => {
+                assert!(!ok, "{frame}");
+                assert_eq!(result, mav::MavResult::MAV_RESULT_DENIED);
+                assert!(why.is_some_and(|w| w.contains(&format!("frame {frame}"))));
+            }
+            other => panic!("{frame}: {other:?}"),
+        }
+    }
+}
