@@ -12,6 +12,7 @@ import itertools
 import math
 import pathlib
 import re
+import socket
 import sys
 import time
 
@@ -70,6 +71,8 @@ def _neighbours(homes, n):
 def test_formation_through_mavlink_keeps_its_separations(n, scenario):
     with sitl(vehicles=n, speed=1.0, args=("--scenario", scenario)) as swarm:
         gcs = mavutil.mavlink_connection(swarm.gcs_url, source_system=255, source_component=190)
+        # ten vehicles' GCS streams outrun Python now and then: room to queue them
+        gcs.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
         try:
             t0 = _scenario_zero(swarm, 15.0)
             homes = {}
