@@ -7,7 +7,7 @@
 use super::endpoint::Endpoint;
 use super::host::ReplyTo;
 use super::inbound::{ReplyKind, from_int};
-use crate::vehicle::{MissionItem, VehicleCommand};
+use crate::vehicle::{MAX_MISSION_ITEMS, MissionItem, Severity, VehicleCommand};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
 use std::collections::HashMap;
@@ -100,6 +100,11 @@ impl Endpoint {
         }
         if count == 0 {
             return self.request(VehicleCommand::ClearMission, to).await;
+        }
+        if count > MAX_MISSION_ITEMS {
+            let why = format!("Mission rejected: count {count} exceeds {MAX_MISSION_ITEMS} items");
+            self.text_to(Severity::Error, &why, to.peer).await;
+            return self.mission_ack(&to, kind, 4).await; // MAV_MISSION_NO_SPACE
         }
         self.transfers.upload = Some(Upload {
             reply: to,

@@ -229,6 +229,7 @@ impl Vehicle {
                         MissionError::UnsupportedFrame { .. } => 1,
                         MissionError::Invalid { .. } => 5,
                         MissionError::OutOfRange { result, .. } => result,
+                        MissionError::TooMany { .. } => 4,
                     },
                     reason: format!("Mission rejected: {e}"),
                 },

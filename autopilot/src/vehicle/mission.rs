@@ -94,6 +94,12 @@ pub enum MissionError {
         /// Which value.
         what: &'static str,
     },
+    /// More items than the vehicle stores (MAV_MISSION_NO_SPACE).
+    #[error("{count} items, at most {MAX_MISSION_ITEMS} fit")]
+    TooMany {
+        /// Items offered.
+        count: usize,
+    },
     /// A coordinate or parameter is a number the vehicle cannot fly: off the globe, beyond the
     /// reach or speed limits (MAV_MISSION_INVALID_PARAM1..7 by field).
     #[error("mission item {seq}: {what} is out of range")]
@@ -106,6 +112,10 @@ pub enum MissionError {
         result: u8,
     },
 }
+
+/// Most items a mission may hold: PX4's order of magnitude, and a bound on what one upload
+/// makes the link allocate (a MISSION_COUNT of 65,535 would otherwise be taken at its word).
+pub const MAX_MISSION_ITEMS: u16 = 1000;
 
 /// Farthest a local-frame item may lie from the local origin, and the highest altitude of
 /// any item, m: the same reach as a reposition, so a mission cannot fly where a command can't.
@@ -219,6 +229,9 @@ pub struct Mission {
 impl Mission {
     /// Replaces the mission with `items` if every item can be flown.
     pub fn upload(&mut self, items: Vec<MissionItem>) -> Result<(), MissionError> {
+        if items.len() > usize::from(MAX_MISSION_ITEMS) {
+            return Err(MissionError::TooMany { count: items.len() });
+        }
         for (seq, it) in items.iter().enumerate() {
             it.check(seq as u16)?;
         }
@@ -358,5 +371,17 @@ mod tests {
         let mut fine = wp(lat, lon, 5.0);
         fine.params[0] = f32::NAN;
         assert!(fine.check(0).is_ok());
+    }
+
+    #[test]
+    fn a_mission_longer_than_the_store_is_refused_whole() {
+        let mut m = Mission::default();
+        let n = usize::from(MAX_MISSION_ITEMS);
+        assert!(matches!(
+            m.upload(vec![wp(0, 0, 5.0); n + 1]),
+            Err(MissionError::TooMany { .. })
+        ));
+        assert!(m.is_empty());
+        assert!(m.upload(vec![wp(0, 0, 5.0); n]).is_ok());
     }
 }

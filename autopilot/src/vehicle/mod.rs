@@ -33,7 +33,7 @@ pub use command::{
 };
 pub use geo::{Geodetic, TangentPlane};
 pub use leg::Leg;
-pub use mission::{ItemFrame, Mission, MissionError, MissionItem};
+pub use mission::{ItemFrame, MAX_MISSION_ITEMS, Mission, MissionError, MissionItem};
 pub use mode::{FlightMode, LandedState};
 pub use offboard::OffboardState;
 pub use params::{
