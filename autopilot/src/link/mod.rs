@@ -11,7 +11,9 @@ pub mod endpoint;
 pub mod frames;
 pub mod host;
 pub mod inbound;
-// the formation leader's own work in progress: to be brought under the deny above
+// The leader indexes only its own per-vehicle tables, sized at start-up (never by network
+// data; its received datagram is sliced by the length recv reported); to be brought under
+// the deny above with get() like the rest of the layer.
 #[allow(clippy::unwrap_used, clippy::indexing_slicing)]
 pub mod leader;
 pub mod leader_msgs;
