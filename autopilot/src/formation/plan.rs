@@ -76,8 +76,9 @@ pub struct FormationEvent {
 
 /// The fastest a parked vehicle is asked to fly while it rejoins the formation, m/s.
 const CATCH_UP_SPEED: f64 = 6.0;
-/// The largest acceleration, relative to the formation, a transition asks of a vehicle:
-/// about 70 % of what the default tilt limit (21.7°) allows, m/s².
+/// The largest acceleration, relative to the formation, a transition asks of a vehicle, m/s².
+/// Measured on `reconfigure`: at 1.5 and 2.8 m/s² the default tuning's slow translation loop
+/// fell metres behind and vehicles tumbled; at 1 m/s² they keep up.
 const CATCH_UP_ACCEL: f64 = 1.0;
 
 /// A whole formation flight, as data.
