@@ -36,6 +36,10 @@ impl Pacer {
 
     /// Call after each step with the simulated time reached: sleeps while ahead of schedule.
     pub fn pace(&mut self, sim: f64) {
+        if self.speed.is_infinite() {
+            // `--speed max`: never sleep, never count slips.
+            return;
+        }
         let target = Duration::from_secs_f64(((sim - self.sim_origin) / self.speed).max(0.0));
         let elapsed = self.origin.elapsed();
         if target > elapsed {

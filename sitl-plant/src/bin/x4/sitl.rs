@@ -26,8 +26,8 @@ pub struct SitlArgs {
     /// Number of vehicles (system ids 1..N).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=249))]
     vehicles: u64,
-    /// Simulated seconds per real second.
-    #[arg(long, default_value_t = 1.0)]
+    /// Simulated seconds per real second, or `max` for as fast as the CPU allows.
+    #[arg(long, default_value = "1", value_parser = parse_speed)]
     speed: f64,
     /// Added to every port, so several swarms (or test runs) never collide.
     #[arg(long, default_value_t = 0)]
@@ -48,13 +48,28 @@ pub struct SitlArgs {
     scenario: Option<String>,
 }
 
+/// `--speed`: a positive factor, or `max` (no pacing at all).
+fn parse_speed(s: &str) -> Result<f64, String> {
+    if s.eq_ignore_ascii_case("max") {
+        return Ok(f64::INFINITY);
+    }
+    match s.parse::<f64>() {
+        Ok(k) if k.is_finite() && k > 0.0 => Ok(k),
+        _ => Err(format!("expected a positive number or `max`, got `{s}`")),
+    }
+}
+
 /// Prints the start-up table: ports and connection strings of every vehicle.
 fn table(plan: &PortPlan, args: &SitlArgs) -> String {
     let mut s = String::new();
     let n = plan.vehicles.len();
     s += &format!(
-        "x4 sitl: {n} vehicles, {}x real time, PX4 personality (autopilot 12, quadrotor)\n",
-        args.speed
+        "x4 sitl: {n} vehicles, {}, PX4 personality (autopilot 12, quadrotor)\n",
+        if args.speed.is_finite() {
+            format!("{}x real time", args.speed)
+        } else {
+            "as fast as possible".to_string()
+        }
     );
     if plan.moved {
         s += "note: more than 40 vehicles: the bound ports moved above the push targets (PX4's layout would collide)\n";
@@ -84,10 +99,9 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
 
 /// Runs the swarm until Ctrl-C or SIGTERM.
 pub fn main(args: SitlArgs) -> Result<(), CliError> {
-    if !(args.speed.is_finite() && args.speed > 0.0) {
+    if args.speed.is_infinite() && args.scenario.is_some() {
         return Err(CliError::usage(anyhow::anyhow!(
-            "--speed must be a positive number, got {}",
-            args.speed
+            "--speed max cannot fly a --scenario: the formation leader streams setpoints in real time"
         )));
     }
     let push_host = if args.bind.is_unspecified() {
@@ -246,5 +260,20 @@ async fn wait_for_signal() {
     #[cfg(not(unix))]
     {
         let _ = tokio::signal::ctrl_c().await;
+    }
+}
+
+#[cfg(test)]
+mod speed_tests {
+    use super::parse_speed;
+
+    #[test]
+    fn speed_is_a_positive_factor_or_max() {
+        assert_eq!(parse_speed("2.5"), Ok(2.5));
+        assert_eq!(parse_speed("max"), Ok(f64::INFINITY));
+        assert_eq!(parse_speed("MAX"), Ok(f64::INFINITY));
+        for bad in ["0", "-1", "nan", "inf", "fast"] {
+            assert!(parse_speed(bad).is_err(), "{bad} accepted");
+        }
     }
 }
