@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 /// Rotor-speed bounds of the allocator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AllocationTuning {
     /// Lowest rotor speed the allocator asks for, rad/s (keeps every rotor spinning).
     pub speed_min: f64,
@@ -31,6 +32,7 @@ pub struct AllocationTuning {
 
 /// The allocator's result.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Allocation {
     /// Rotor thrusts, N.
     pub force: [f64; ROTOR_COUNT],

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 /// Tuning of the attitude loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AttitudeTuning {
     /// Pole pattern (the chapter's Butterworth-3).
     pub pattern: PolePattern,
@@ -61,6 +62,7 @@ pub fn rotor_momentum(model: &AirframeModel, omega: &[f64; ROTOR_COUNT]) -> Vect
 
 /// What the attitude loop produced this tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AttitudeOutput {
     /// Desired angular acceleration, body, rad/s².
     pub alpha: Vector3<f64>,
@@ -72,6 +74,7 @@ pub struct AttitudeOutput {
 
 /// State of the attitude loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AttitudeLoop {
     gains: [LoopGains; 3],
     inertia_inv: Matrix3<f64>,

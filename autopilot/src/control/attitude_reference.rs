@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 /// Tuning of the thrust-direction reference.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AttitudeReferenceTuning {
     /// Gain of the angle stage (angle error → rate), s⁻¹.
     pub k_r: f64,
@@ -31,6 +32,7 @@ pub struct AttitudeReferenceTuning {
 /// State of the reference: direction n_r, its angular velocity w_r and acceleration a_r, all in
 /// the world frame, w_r and a_r kept perpendicular to n_r.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AttitudeReference {
     /// Reference thrust direction (unit, world NED, pointing "up" through the rotor discs).
     pub direction: Vector3<f64>,

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// s and v̂ of a three-axis observer (zero for a loop that has none, e.g. the PID's).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ObserverVector {
     /// Auxiliary sliding variable s per axis.
     pub s: Vector3<f64>,
@@ -16,6 +17,7 @@ pub struct ObserverVector {
 
 /// s and v̂ of the four rotor observers.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ObserverRotors {
     /// Auxiliary sliding variable s per rotor, rad/s.
     pub s: [f64; ROTOR_COUNT],
@@ -25,6 +27,7 @@ pub struct ObserverRotors {
 
 /// Everything the harness logs about the controller's inside at one tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ControllerDiagnostics {
     /// Motor torques commanded (after the rotor loop's limits, before any plant fault), N·m.
     pub torque_command: [f64; ROTOR_COUNT],

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// The raw command a vehicle is asked to follow, world NED; any shaping happens inside.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Setpoint {
     /// Position, m.
     pub position: Vector3<f64>,

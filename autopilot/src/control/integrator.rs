@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// Zone and clamp of one integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct IntegratorLimits {
     /// Integrate only while |error| is below this (error units).
     pub zone: f64,
@@ -18,6 +19,7 @@ pub struct IntegratorLimits {
 
 /// The integrator state.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ConditionalIntegrator {
     /// Current value of ∫error, error units × s.
     pub value: f64,

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// The airframe model used by inverse dynamics, allocation and the rotor loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AirframeModel {
     /// Take-off mass, kg.
     pub mass: f64,

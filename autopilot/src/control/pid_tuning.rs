@@ -15,6 +15,7 @@ pub enum RateOutput {
 
 /// Gains and limits of the PX4 cascade: P position, PID velocity, quaternion attitude P, PID rate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PidTuning {
     /// Position P, horizontal (MPC_XY_P), s⁻¹.
     pub position_p_xy: f64,

@@ -28,6 +28,7 @@ pub enum PolePattern {
 
 /// Gains of one loop: σ̇ = −Kσ, and σ = [ε̇ +] k_p ε + k_i ∫ε.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LoopGains {
     /// Reaching gain K of σ̇ = −Kσ, s⁻¹.
     pub k: f64,

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 /// Tuning of the position reference.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PositionReferenceTuning {
     /// Off: the loops track the raw command.
     pub enabled: bool,
@@ -28,6 +29,7 @@ pub struct PositionReferenceTuning {
 
 /// The position, velocity, acceleration and jerk the translation loop tracks, world NED.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PositionReference {
     /// Reference position, m.
     pub position: Vector3<f64>,
@@ -41,6 +43,7 @@ pub struct PositionReference {
 
 /// State of the shaper: the offset per axis and the last raw command.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PositionShaper {
     offset: [JerkLimitedAxis; 3],
     last: Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)>,

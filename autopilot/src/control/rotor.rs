@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 /// Tuning of the rotor-speed loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RotorTuning {
     /// Pole pattern (second order: double real pole).
     pub pattern: PolePattern,
@@ -45,6 +46,7 @@ pub struct RotorTuning {
 
 /// State of the four rotor loops.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RotorLoop {
     gains: LoopGains,
     observer: [SmdoChannel; ROTOR_COUNT],

@@ -35,6 +35,7 @@ pub fn sqrt_controller_vec(e: &Vector3<f64>, k: f64, limit: f64) -> Vector3<f64>
 
 /// Limits of a jerk-limited axis and the gains of its two square-root stages.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct JerkLimits {
     /// Gain of the position stage (position error → velocity), s⁻¹.
     pub k: f64,
@@ -51,6 +52,7 @@ pub struct JerkLimits {
 /// One axis of a third-order reference: position, velocity and acceleration, driven towards a
 /// target through two square-root stages with speed, acceleration and jerk limits (recipe §2.3).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct JerkLimitedAxis {
     /// Position of the reference.
     pub pos: f64,

@@ -28,6 +28,7 @@ pub fn sign0(x: f64) -> f64 {
 
 /// Parameters of one observer channel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SmdoParams {
     /// Switching gain ρ, in the units of σ̇ (m/s² translation, rad/s² attitude and rotor). It
     /// bounds |v̂|, so it must exceed the largest disturbance the loop is meant to cancel.
@@ -40,6 +41,7 @@ pub struct SmdoParams {
 
 /// State of one scalar SMDO channel.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SmdoChannel {
     z: f64,
     v: f64,
@@ -104,6 +106,7 @@ pub fn switching(p: &SmdoParams, s: f64) -> f64 {
 
 /// Three independent channels, one per axis of a vector loop (translation, attitude).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SmdoVector {
     /// Channels for x, y, z.
     pub axes: [SmdoChannel; 3],

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 /// Tuning of the translation loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TranslationTuning {
     /// Pole pattern of each axis (the chapter's triangle).
     pub pattern: PolePattern,
@@ -40,6 +41,7 @@ pub struct TranslationTuning {
 
 /// What the translation loop asks of the attitude loop and the allocator.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TranslationOutput {
     /// Desired specific thrust γ after the limits, world NED, m/s².
     pub gamma: Vector3<f64>,
@@ -49,6 +51,7 @@ pub struct TranslationOutput {
 
 /// State of the translation loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TranslationLoop {
     gains: [LoopGains; 3],
     observer: SmdoVector,

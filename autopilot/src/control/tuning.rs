@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 /// The whole tuning: shaping, the three SMDO loops, the shared allocation and rotor loop, the PID.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(deny_unknown_fields, default)]
 pub struct Tuning {
     /// Jerk-limited position reference (both controllers track it).
     pub position_reference: PositionReferenceTuning,

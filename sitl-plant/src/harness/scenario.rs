@@ -534,6 +534,15 @@ path = { kind = "hover", origin = [0.0, 0.0, 0.0], altitude = 2.0, climb_time = 
     }
 
     #[test]
+    fn a_misspelt_tuning_value_is_refused_not_ignored() {
+        let text = format!("{MINIMAL}\n[controller.translation]\nomega_xyy = 1.0\n");
+        let e = Scenario::from_toml_str(&text, "tune.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("tune.toml") && e.contains("omega_xyy"), "{e}");
+    }
+
+    #[test]
     fn a_bad_value_is_named_with_file_line_and_field() {
         let text = MINIMAL.replace("duration = 5.0", "duration = -5.0");
         let e = Scenario::from_toml_str(&text, "neg.toml")
