@@ -5,7 +5,7 @@ use autopilot::control::{ControllerKind, Tuning};
 use support::*;
 
 #[test]
-#[ignore]
+#[ignore = "exploration: prints the issue-3 figures of the default tuning (--release -- --ignored --nocapture); the asserted versions are in closed_loop_*.rs"]
 fn print_figures() {
     let t = Tuning::default();
     for kind in [ControllerKind::Smdo, ControllerKind::Pid] {
@@ -36,7 +36,7 @@ fn print_figures() {
 }
 
 #[test]
-#[ignore]
+#[ignore = "exploration: prints gust and fault figures; asserted in closed_loop_disturbance.rs"]
 fn print_disturbance_figures() {
     let t = Tuning::default();
     for kind in [ControllerKind::Smdo, ControllerKind::Pid] {
@@ -92,7 +92,7 @@ fn gust_peak(kind: ControllerKind, t: &Tuning) -> (f64, f64, f64) {
 }
 
 #[test]
-#[ignore]
+#[ignore = "exploration: prints the gust peak for tuning variants, for the search; asserts nothing"]
 fn print_gust_variants() {
     let base = Tuning::default();
     let mut variants: Vec<(&str, Tuning)> = vec![("default", base)];

@@ -138,20 +138,9 @@ impl PositionShaper {
 mod tests {
     use super::*;
 
+    /// The recipe's round-2 position reference, the reference these tests were written against.
     fn tuning() -> PositionReferenceTuning {
-        PositionReferenceTuning {
-            enabled: true,
-            limits: JerkLimits {
-                k: 3.09,
-                k_v: 5.01,
-                speed: 0.538,
-                accel: 0.869,
-                jerk: 15.3,
-            },
-            jump_position: 0.005,
-            jump_velocity: 0.02,
-            jump_acceleration: 0.1,
-        }
+        crate::control::Tuning::recipe_round2().position_reference
     }
 
     #[test]

@@ -210,24 +210,9 @@ impl RotorLoop {
 mod tests {
     use super::*;
 
+    /// The recipe's round-2 rotor loop, the reference these tests were written against.
     pub(crate) fn tuning() -> RotorTuning {
-        RotorTuning {
-            pattern: PolePattern::DoubleReal,
-            omega: 13.6,
-            observer: SmdoParams {
-                rho: 1350.0,
-                beta: 300.0,
-                tau: 0.003,
-            },
-            integral_clamp: 0.5,
-            slew_priority: true,
-            learn_effectiveness: true,
-            effectiveness_time_constant: 0.1,
-            effectiveness_min: 0.2,
-            effectiveness_max: 1.2,
-            effectiveness_torque_min: 0.02,
-            effectiveness_speed_bound: true,
-        }
+        crate::control::Tuning::recipe_round2().rotor
     }
 
     /// A lone rotor (j_z Ω̇ = η τ − k_Q Ω² − c_v Ω) holds its speed through a 50 % torque loss,
