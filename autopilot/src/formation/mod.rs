@@ -23,6 +23,8 @@ mod strategy;
 
 #[cfg(test)]
 mod plan_tests;
+#[cfg(test)]
+mod runtime_tests;
 
 pub use assignment::least_cost_assignment;
 pub use avoidance::{Avoidance, SpatialGrid};

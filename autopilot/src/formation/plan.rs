@@ -195,6 +195,61 @@ impl Formation {
         }
     }
 
+    /// Starts `plan` with only `members` in the slots, in slot order (`members[0]` leads);
+    /// every other vehicle waits parked at its hold until a [`FormationChange::Join`]. A
+    /// formation engaged from a ground station starts this way, with the vehicles it was
+    /// told to leave out. Members that are not vehicles of the plan are dropped; with none
+    /// left, vehicle 0 leads alone.
+    pub fn with_members(plan: FormationPlan, members: &[usize]) -> Self {
+        let mut f = Formation::new(plan);
+        let n = f.plan.holds.len();
+        let mut chosen: Vec<usize> = Vec::with_capacity(members.len());
+        for &m in members {
+            if m < n && !chosen.contains(&m) {
+                chosen.push(m);
+            }
+        }
+        if chosen.is_empty() {
+            chosen.push(0);
+        }
+        for (v, parked) in f.parked.iter_mut().enumerate() {
+            if !chosen.contains(&v) {
+                *parked = f.plan.holds.get(v).copied();
+            }
+        }
+        f.layout.members = chosen;
+        f
+    }
+
+    /// Schedules `event` among the changes still to come (in time order, after those at
+    /// the same time): how a change commanded in flight reaches the formation. An event
+    /// earlier than the last step fires at the next one.
+    pub fn schedule(&mut self, event: FormationEvent) {
+        let pending = self.plan.events.get(self.next_event..).unwrap_or(&[]);
+        let at = self.next_event + pending.iter().take_while(|e| e.at <= event.at).count();
+        self.plan.events.insert(at, event);
+    }
+
+    /// Moves where `vehicle`, not a member, waits (say it took off since it was parked): a
+    /// later [`FormationChange::Join`] starts from there. `false` if it is a member.
+    pub fn park(&mut self, vehicle: usize, at: Vector3<f64>) -> bool {
+        if self.layout.members.contains(&vehicle) {
+            return false;
+        }
+        match self.parked.get_mut(vehicle) {
+            Some(p) => {
+                *p = Some(at);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Replaces the repulsion layer's settings (a ground station's minimum separation).
+    pub fn set_avoidance(&mut self, avoidance: Avoidance) {
+        self.plan.avoidance = avoidance;
+    }
+
     /// The plan being flown.
     pub fn plan(&self) -> &FormationPlan {
         &self.plan
