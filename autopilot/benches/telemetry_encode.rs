@@ -25,6 +25,7 @@ fn flying() -> Telemetry {
         mode: FlightMode::Hold,
         landed: LandedState::InAir,
         failsafe: false,
+        emergency: false,
         position: Vector3::new(12.3, -4.5, -6.7),
         velocity: Vector3::new(1.9, 0.4, -0.1),
         attitude: UnitQuaternion::from_euler_angles(0.05, -0.08, 1.2),

@@ -3,6 +3,7 @@
 //! requests go to the host without waiting, replies go to the asker, telemetry to all.
 
 use super::frames::{command_ack, encode};
+use super::heartbeats::{HeartbeatGate, classify};
 use super::host::{Outgoing, ReplyTo, Request, VehicleLink};
 use super::inbound::{Decoded, Inbound, ReplyKind, addressed_to, decode_datagram, translate};
 use super::outbound::AUTOPILOT_COMPONENT;
@@ -46,6 +47,7 @@ pub(super) struct Endpoint {
     pub(super) tlog: Option<Tlog>,
     pub(super) epoch: Instant,
     pub(super) last_notice: Option<Instant>,
+    pub(super) beats: HeartbeatGate,
     pub(super) requests: tokio::sync::mpsc::Sender<Request>,
     pub(super) telemetry: watch::Receiver<Telemetry>,
 }
@@ -68,6 +70,7 @@ pub async fn run(
         tlog,
         epoch: Instant::now(),
         last_notice: None,
+        beats: HeartbeatGate::default(),
         requests: link.requests,
         telemetry: link.telemetry,
         sock,
@@ -166,6 +169,21 @@ impl Endpoint {
 
     async fn message(&mut self, msg: MavMessage, from: SocketAddr, sys: u8, comp: u8) {
         if !addressed_to(&msg, self.tel().system_id) {
+            return;
+        }
+        if let MavMessage::HEARTBEAT(h) = &msg {
+            if let Some(kind) = classify(h, sys)
+                && self.beats.pass(kind, Instant::now())
+            {
+                let reply = ReplyTo {
+                    link: self.cfg.kind,
+                    peer: from,
+                    system: sys,
+                    component: comp,
+                    kind: ReplyKind::Silent,
+                };
+                self.request(VehicleCommand::Heartbeat(kind), reply).await;
+            }
             return;
         }
         let t = self.tel();

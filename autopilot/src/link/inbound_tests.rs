@@ -18,6 +18,7 @@ fn tel() -> Telemetry {
         mode: FlightMode::Hold,
         landed: LandedState::OnGround,
         failsafe: false,
+        emergency: false,
         position: Vector3::new(10.0, 0.0, -2.0),
         velocity: Vector3::zeros(),
         attitude: UnitQuaternion::identity(),

@@ -9,6 +9,7 @@ mod answers;
 pub mod commands;
 pub mod endpoint;
 pub mod frames;
+pub mod heartbeats;
 pub mod host;
 pub mod inbound;
 // The leader indexes only its own per-vehicle tables, sized at start-up (never by network

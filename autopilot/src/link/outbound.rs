@@ -23,10 +23,11 @@ pub fn heartbeat(t: &Telemetry) -> MavMessage {
     if t.mode.is_auto() {
         base |= mav::MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
     }
-    let status = match (t.armed, t.failsafe) {
-        (false, _) => mav::MavState::MAV_STATE_STANDBY,
-        (true, false) => mav::MavState::MAV_STATE_ACTIVE,
-        (true, true) => mav::MavState::MAV_STATE_CRITICAL,
+    let status = match (t.emergency, t.armed, t.failsafe) {
+        (true, ..) => mav::MavState::MAV_STATE_EMERGENCY,
+        (false, false, _) => mav::MavState::MAV_STATE_STANDBY,
+        (false, true, false) => mav::MavState::MAV_STATE_ACTIVE,
+        (false, true, true) => mav::MavState::MAV_STATE_CRITICAL,
     };
     MavMessage::HEARTBEAT(mav::HEARTBEAT_DATA {
         custom_mode: t.mode.custom_mode(),
@@ -310,6 +311,8 @@ pub fn autopilot_version(index: usize) -> MavMessage {
 /// STATUSTEXT, split into 50-character chunks sharing `id` when longer (MAVLink 2 chunking).
 pub fn status_text(severity: Severity, text: &str, id: u16) -> Vec<MavMessage> {
     let sev = match severity {
+        Severity::Emergency => mav::MavSeverity::MAV_SEVERITY_EMERGENCY,
+        Severity::Critical => mav::MavSeverity::MAV_SEVERITY_CRITICAL,
         Severity::Error => mav::MavSeverity::MAV_SEVERITY_ERROR,
         Severity::Warning => mav::MavSeverity::MAV_SEVERITY_WARNING,
         Severity::Info => mav::MavSeverity::MAV_SEVERITY_INFO,
@@ -377,6 +380,7 @@ mod tests {
             mode: FlightMode::Hold,
             landed: LandedState::OnGround,
             failsafe: false,
+            emergency: false,
             position: Vector3::new(1.0, 2.0, -3.0),
             velocity: Vector3::zeros(),
             attitude: UnitQuaternion::identity(),

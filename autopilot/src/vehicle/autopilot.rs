@@ -4,6 +4,7 @@
 //! [`Vehicle::drain_events`].
 
 use super::command::{HostRequest, Severity, VehicleEvent};
+use super::failsafe::LinkWatch;
 use super::geo::TangentPlane;
 use super::guidance::Guide;
 use super::mission::Mission;
@@ -81,6 +82,9 @@ pub struct Vehicle {
     pub(super) last_setpoint: Option<Setpoint>,
     pub(super) frame: SensorFrame,
     pub(super) events: Vec<VehicleEvent>,
+    pub(super) links: LinkWatch,
+    pub(super) fence_breached: bool,
+    pub(super) emergency: bool,
     last_state: (bool, FlightMode, LandedState),
 }
 
@@ -117,6 +121,9 @@ impl Vehicle {
             last_setpoint: None,
             frame,
             events: Vec::new(),
+            links: LinkWatch::default(),
+            fence_breached: false,
+            emergency: false,
             last_state: (false, FlightMode::Hold, LandedState::OnGround),
             cfg,
         }
@@ -272,6 +279,7 @@ impl Vehicle {
         self.armed = true;
         self.armed_at = now;
         self.flew = false;
+        self.emergency = false;
         self.motors = Motors::Idle;
         self.ground_since = Some(now);
         self.say(Severity::Info, "Armed");
@@ -328,6 +336,8 @@ impl Vehicle {
             );
             self.enter_hold(now, None);
         }
+        self.check_links(now);
+        self.check_fence(now);
     }
 
     fn telemetry(&self, now: TimeUs) -> Telemetry {
@@ -353,6 +363,7 @@ impl Vehicle {
             mode: self.mode,
             landed: self.landed_state(),
             failsafe: self.failsafe,
+            emergency: self.emergency,
             position: f.position,
             velocity: f.velocity,
             attitude: f.attitude,

@@ -1,6 +1,7 @@
 //! What reaches a vehicle from outside and what it answers: plain data, no MAVLink types,
 //! so the flight core can be driven by a scenario, a test or the link alike.
 
+use super::failsafe::PeerKind;
 use super::geo::Geodetic;
 use super::mission::MissionItem;
 use super::mode::FlightMode;
@@ -116,11 +117,18 @@ pub enum VehicleCommand {
     ClearMission,
     /// Set the current mission item.
     SetMissionCurrent(u16),
+    /// A peer's HEARTBEAT: keeps its link alive for the link-loss failsafes. The link sends
+    /// at most a few a second per kind, so a heartbeat flood cannot crowd out commands.
+    Heartbeat(PeerKind),
 }
 
 /// Severity of a status text (MAV_SEVERITY numbers).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Severity {
+    /// 0: the vehicle has crashed.
+    Emergency,
+    /// 2: a failsafe acted (geofence breach).
+    Critical,
     /// 3: a request was refused or something failed.
     Error,
     /// 4.
@@ -133,6 +141,8 @@ impl Severity {
     /// MAV_SEVERITY.
     pub fn mav(self) -> u8 {
         match self {
+            Severity::Emergency => 0,
+            Severity::Critical => 2,
             Severity::Error => 3,
             Severity::Warning => 4,
             Severity::Info => 6,

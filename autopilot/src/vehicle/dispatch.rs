@@ -147,6 +147,7 @@ impl Vehicle {
                 self.mode = FlightMode::Hold;
                 self.speed_override = None;
                 self.failsafe = false;
+                self.emergency = false;
                 self.offboard.reset();
                 self.say(Severity::Info, "Rebooted");
                 Response::Accepted
@@ -200,6 +201,9 @@ impl Vehicle {
                     return Response::Denied(format!("Offboard setpoint rejected: {why}"));
                 }
                 sp.position = sp.position.map(|p| p + self.local_origin);
+                if let Some(why) = sp.position.and_then(|p| self.outside_fence(&p)) {
+                    return Response::Denied(format!("Offboard setpoint rejected: position {why}"));
+                }
                 self.offboard.receive(sp, now);
                 if self.mode == FlightMode::Offboard
                     && self.motors == Motors::Idle
@@ -240,6 +244,10 @@ impl Vehicle {
                     self.enter_hold(now, None);
                 }
                 self.mission.clear();
+                Response::Accepted
+            }
+            C::Heartbeat(kind) => {
+                self.heard(kind, now);
                 Response::Accepted
             }
             C::SetMissionCurrent(seq) => {
@@ -325,6 +333,15 @@ impl Vehicle {
                 "Takeoff denied: altitude is less than 0.5 m above the vehicle".into(),
             );
         }
+        let top = self.home.z - self.settings.takeoff_alt;
+        let at = Vector3::new(
+            self.frame.position.x,
+            self.frame.position.y,
+            z.unwrap_or(top),
+        );
+        if let Some(why) = self.outside_fence(&at) {
+            return Response::Denied(format!("Takeoff denied: altitude {why}"));
+        }
         self.mode = FlightMode::Takeoff;
         self.guide = Guide::Pending(z);
         match self.start_motors(now) {
@@ -377,6 +394,9 @@ impl Vehicle {
                 }
                 if self.mission.finished() {
                     self.mission.set_current(0);
+                }
+                if let Some(why) = self.mission_outside_fence() {
+                    return Response::Denied(format!("Mission denied: {why}"));
                 }
                 self.mode = FlightMode::Mission;
                 self.offboard.reset();
@@ -439,6 +459,9 @@ impl Vehicle {
         let to: Vector3<f64> = self.cfg.plane.to_ned(&g);
         if (to - self.here()).norm() > MAX_REACH {
             return Response::Denied("Reposition denied: target more than 10 km away".into());
+        }
+        if let Some(why) = self.outside_fence(&to) {
+            return Response::Denied(format!("Reposition denied: target {why}"));
         }
         if let Some(s) = speed.filter(|s| *s > MAX_SPEED) {
             return Response::Denied(format!(

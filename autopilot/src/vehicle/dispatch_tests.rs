@@ -2,26 +2,11 @@
 //! and in the STATUSTEXT that follows it) and the vehicle keeps doing what it was doing.
 
 use super::*;
-use crate::control::{AirframeModel, ControllerKind, Tuning};
-use crate::hal::{SensorFrame, TimeUs};
-use crate::vehicle::{TangentPlane, VehicleConfig};
+use crate::hal::TimeUs;
 use nalgebra::Vector3;
 
 fn vehicle() -> Vehicle {
-    let mut v = Vehicle::new(VehicleConfig {
-        system_id: 1,
-        controller: ControllerKind::Smdo,
-        model: AirframeModel::x4(),
-        tuning: Tuning::default(),
-        dt: 0.001,
-        plane: TangentPlane::default(),
-        host_params: Vec::new(),
-    });
-    let g = v.cfg.model.gravity;
-    v.tick(
-        &SensorFrame::at_rest(TimeUs::ZERO, Vector3::zeros(), g),
-        TimeUs::ZERO,
-    );
+    let mut v = crate::vehicle::failsafe::tests::Flight::grounded().v;
     v.drain_events().for_each(drop);
     v
 }

@@ -10,13 +10,17 @@
 //!
 //! Its personality is PX4's (DESIGN.md §5): Hold (AUTO.LOITER) on the ground, take-off to
 //! MIS_TAKEOFF_ALT, auto-disarm after landing and after an unused arming, offboard accepted
-//! after the first valid setpoint and left after COM_OF_LOSS_T without one.
+//! after the first valid setpoint and left after COM_OF_LOSS_T without one; the link-loss
+//! failsafes, the geofence and crash reports are PX4's too (docs/safety.md).
 
 mod autopilot;
 mod command;
 mod dispatch;
+mod failsafe;
 mod geo;
+mod geofence;
 mod guidance;
+mod impact;
 mod leg;
 mod mission;
 mod mode;
@@ -31,7 +35,10 @@ pub use command::{
     Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, VehicleCommand,
     VehicleEvent,
 };
+pub use failsafe::{LinkLossAction, PeerKind};
 pub use geo::{Geodetic, TangentPlane};
+pub use geofence::FenceAction;
+pub use impact::Impact;
 pub use leg::Leg;
 pub use mission::{ItemFrame, MAX_MISSION_ITEMS, Mission, MissionError, MissionItem};
 pub use mode::{FlightMode, LandedState};

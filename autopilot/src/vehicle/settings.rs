@@ -29,6 +29,22 @@ pub struct Settings {
     pub failure_injection: bool,
     /// MAV_SYS_ID: the system id to use after the next reboot.
     pub system_id: u8,
+    /// COM_DL_LOSS_T: ground-station heartbeats silent this long is a data-link loss, s.
+    pub dl_loss: f64,
+    /// NAV_DLL_ACT: what a data-link loss does (see [`super::failsafe::LinkLossAction`]).
+    pub dll_action: f64,
+    /// COM_OBC_LOSS_T: onboard-controller heartbeats silent this long is reported, s.
+    pub companion_loss: f64,
+    /// FMN_LDR_LOSS_T: formation-leader heartbeats silent this long is a leader loss, s.
+    pub leader_loss: f64,
+    /// FMN_LDR_LAND_T: how long a follower holds after losing its leader before it lands, s.
+    pub leader_land: f64,
+    /// GF_MAX_HOR_DIST: horizontal distance from home the fence allows, m (0: no limit).
+    pub fence_horizontal: f64,
+    /// GF_MAX_VER_DIST: height above home the fence allows, m (0: no limit).
+    pub fence_vertical: f64,
+    /// GF_ACTION: what a fence breach does (see [`super::geofence::FenceAction`]).
+    pub fence_action: f64,
 }
 
 /// The vehicle's own parameter definitions with their defaults, for system id `sysid`.
@@ -47,7 +63,18 @@ pub fn own_params(sysid: u8) -> Vec<ParamDef> {
         ParamDef::int("SYS_FAILURE_EN", 0, 0, 1),
         // read by MAVSDK and QGC at connection; kept at PX4's defaults, not acted upon
         ParamDef::int("COM_RCL_EXCEPT", 4, 0, 31),
-        ParamDef::int("NAV_DLL_ACT", 0, 0, 6),
+        // link-loss failsafes (failsafe.rs): PX4's names, defaults and ranges; NAV_DLL_ACT
+        // stops at 3 (Land), the last action this vehicle flies
+        ParamDef::real("COM_DL_LOSS_T", 10.0, 5.0, 300.0),
+        ParamDef::int("NAV_DLL_ACT", 0, 0, 3),
+        ParamDef::real("COM_OBC_LOSS_T", 5.0, 1.0, 60.0),
+        // formation-leader loss: this project's own (no PX4 equivalent)
+        ParamDef::real("FMN_LDR_LOSS_T", 3.0, 1.0, 60.0),
+        ParamDef::real("FMN_LDR_LAND_T", 10.0, 0.0, 300.0),
+        // geofence (geofence.rs): PX4's names and ranges, disabled by 0 as in PX4
+        ParamDef::real("GF_MAX_HOR_DIST", 0.0, 0.0, 10_000.0),
+        ParamDef::real("GF_MAX_VER_DIST", 0.0, 0.0, 10_000.0),
+        ParamDef::int("GF_ACTION", 2, 0, 5),
         ParamDef::int("COM_OBL_RC_ACT", 0, 0, 7),
     ]
 }
@@ -71,6 +98,14 @@ impl Settings {
             disarm_preland: v("COM_DISARM_PRFLT", 10.0),
             failure_injection: v("SYS_FAILURE_EN", 0.0) >= 1.0,
             system_id: v("MAV_SYS_ID", 1.0).clamp(1.0, 254.0) as u8,
+            dl_loss: v("COM_DL_LOSS_T", 10.0),
+            dll_action: v("NAV_DLL_ACT", 0.0),
+            companion_loss: v("COM_OBC_LOSS_T", 5.0),
+            leader_loss: v("FMN_LDR_LOSS_T", 3.0),
+            leader_land: v("FMN_LDR_LAND_T", 10.0),
+            fence_horizontal: v("GF_MAX_HOR_DIST", 0.0),
+            fence_vertical: v("GF_MAX_VER_DIST", 0.0),
+            fence_action: v("GF_ACTION", 2.0),
         }
     }
 }

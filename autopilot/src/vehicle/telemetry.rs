@@ -33,6 +33,8 @@ pub struct Telemetry {
     pub landed: LandedState,
     /// In a failsafe (offboard loss, …): HEARTBEAT system_status CRITICAL.
     pub failsafe: bool,
+    /// Crashed since last armed (ground impact, collision): HEARTBEAT MAV_STATE_EMERGENCY.
+    pub emergency: bool,
     /// Estimated position, world NED, m.
     pub position: Vector3<f64>,
     /// Estimated ground velocity, world NED, m/s.

@@ -9,6 +9,7 @@ pub mod metrics;
 pub mod run;
 pub mod scenario;
 pub mod sitl;
+pub mod sitl_contact;
 pub mod sitl_host;
 pub mod sitl_loop;
 pub mod sitl_pacing;

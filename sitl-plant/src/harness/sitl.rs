@@ -4,6 +4,7 @@
 //! nothing here waits on the network, so the network never stalls the physics.
 
 use super::builtin;
+use super::sitl_contact::ContactWatch;
 use super::sitl_host::{HostState, host_params};
 use super::world::SimAgent;
 use crate::physics::{FaultSchedule, SimVehicle, WindField};
@@ -11,7 +12,7 @@ use autopilot::control::{AirframeModel, ControllerKind, Tuning};
 use autopilot::formation::{FormationGeometry, FormationPlan};
 use autopilot::hal::{MotorCommand, TimeUs};
 use autopilot::link::host::{HostBus, Outgoing};
-use autopilot::vehicle::{TangentPlane, Telemetry, Vehicle, VehicleConfig, VehicleEvent};
+use autopilot::vehicle::{Impact, TangentPlane, Telemetry, Vehicle, VehicleConfig, VehicleEvent};
 use nalgebra::Vector3;
 
 /// How the swarm is built.
@@ -50,6 +51,7 @@ pub struct SitlWorld {
     dt: f64,
     dt_us: TimeUs,
     notes: Vec<String>,
+    contacts: ContactWatch,
 }
 
 impl SitlWorld {
@@ -98,6 +100,7 @@ impl SitlWorld {
             dt: opts.dt,
             dt_us: TimeUs::from_secs_f64(opts.dt),
             notes: Vec::new(),
+            contacts: ContactWatch::default(),
         }
     }
 
@@ -170,6 +173,31 @@ impl SitlWorld {
             step_plant(a, &motor, now, self.dt);
         }
         self.time = now + self.dt_us;
+        self.report_impacts();
+    }
+
+    /// Tells each vehicle of a crash it has just had (reported with the next step's events).
+    fn report_impacts(&mut self) {
+        for (i, hit, other) in self.contacts.check(&self.agents) {
+            let hit = match (hit, other.and_then(|j| self.vehicles.get(j))) {
+                (
+                    Impact::Vehicle {
+                        distance, closing, ..
+                    },
+                    Some(o),
+                ) => Impact::Vehicle {
+                    other: o.system_id(),
+                    distance,
+                    closing,
+                },
+                (h, _) => h,
+            };
+            let t = self.time;
+            if let Some(v) = self.vehicles.get_mut(i) {
+                v.impact(hit, t);
+                self.notes.push(format!("vehicle {}: {hit:?}", i + 1));
+            }
+        }
     }
 }
 

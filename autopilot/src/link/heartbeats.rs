@@ -1,0 +1,87 @@
+//! Which peers' HEARTBEATs keep the vehicle's link-loss failsafes quiet, and how often they
+//! are passed on: at most one per kind every [`HEARTBEAT_GATE`], so a flood of heartbeats
+//! costs the host's request queue nothing and cannot crowd out real commands.
+
+use super::leader_msgs::LEADER_SYSTEM;
+use crate::vehicle::PeerKind;
+use mavlink::dialects::common as mav;
+use std::time::{Duration, Instant};
+
+/// Shortest wall time between two heartbeats of one kind handed to the vehicle (GCSs beat at
+/// 1 Hz; at `--speed 10` that is 0.1 s of wall time per simulated second, still passed).
+pub const HEARTBEAT_GATE: Duration = Duration::from_millis(50);
+
+/// The kind of peer a HEARTBEAT from system `system` announces, if it is one the failsafes
+/// watch: the formation leader by its system id, ground stations and companions by type.
+pub fn classify(h: &mav::HEARTBEAT_DATA, system: u8) -> Option<PeerKind> {
+    if system == LEADER_SYSTEM {
+        return Some(PeerKind::FormationLeader);
+    }
+    match h.mavtype {
+        mav::MavType::MAV_TYPE_GCS => Some(PeerKind::GroundStation),
+        mav::MavType::MAV_TYPE_ONBOARD_CONTROLLER => Some(PeerKind::OnboardController),
+        _ => None,
+    }
+}
+
+/// The last heartbeat of each kind passed on.
+#[derive(Debug, Clone, Default)]
+pub struct HeartbeatGate {
+    last: [Option<Instant>; 3],
+}
+
+impl HeartbeatGate {
+    /// Whether a heartbeat of `kind` at `now` is passed on (and remembered).
+    pub fn pass(&mut self, kind: PeerKind, now: Instant) -> bool {
+        let slot = match kind {
+            PeerKind::GroundStation => 0,
+            PeerKind::OnboardController => 1,
+            PeerKind::FormationLeader => 2,
+        };
+        let Some(last) = self.last.get_mut(slot) else {
+            return false;
+        };
+        if last.is_some_and(|t| now.saturating_duration_since(t) < HEARTBEAT_GATE) {
+            return false;
+        }
+        *last = Some(now);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn beat(mavtype: mav::MavType) -> mav::HEARTBEAT_DATA {
+        mav::HEARTBEAT_DATA {
+            mavtype,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn peers_are_classified_and_a_flood_passes_twenty_a_second() {
+        assert_eq!(
+            classify(&beat(mav::MavType::MAV_TYPE_GCS), 255),
+            Some(PeerKind::GroundStation)
+        );
+        assert_eq!(
+            classify(&beat(mav::MavType::MAV_TYPE_ONBOARD_CONTROLLER), 250),
+            Some(PeerKind::FormationLeader)
+        );
+        assert_eq!(
+            classify(&beat(mav::MavType::MAV_TYPE_ONBOARD_CONTROLLER), 42),
+            Some(PeerKind::OnboardController)
+        );
+        assert_eq!(classify(&beat(mav::MavType::MAV_TYPE_QUADROTOR), 2), None);
+        let mut g = HeartbeatGate::default();
+        let t0 = Instant::now();
+        // 10,000 heartbeats over one second: 20 passed
+        let passed = (0..10_000)
+            .filter(|i| g.pass(PeerKind::GroundStation, t0 + Duration::from_micros(i * 100)))
+            .count();
+        assert_eq!(passed, 20);
+        assert!(g.pass(PeerKind::FormationLeader, t0));
+    }
+}

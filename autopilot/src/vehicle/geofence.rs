@@ -1,0 +1,136 @@
+//! PX4's simple geofence: a cylinder around home, GF_MAX_HOR_DIST wide (radius) and
+//! GF_MAX_VER_DIST high above home, each disabled by 0 as in PX4.
+//!
+//! Two halves: a target outside the fence is refused before it is flown (take-off height,
+//! reposition, an offboard position setpoint, a mission item at mission start), with the
+//! field and the limit named; and a vehicle that crosses it anyway (velocity setpoints, wind,
+//! a fence shrunk in flight) triggers GF_ACTION once per breach.
+
+use super::autopilot::Vehicle;
+use super::command::Severity;
+use super::mode::FlightMode;
+use crate::hal::TimeUs;
+use nalgebra::Vector3;
+
+/// GF_ACTION (PX4's numbers; PX4's default since v1.13 is 2, Hold).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FenceAction {
+    /// 0: nothing.
+    None,
+    /// 1: a warning only.
+    Warning,
+    /// 2: Hold where the breach happened.
+    Hold,
+    /// 3: Return to launch.
+    Return,
+    /// 4: flight termination: the motors stop (the vehicle falls).
+    Terminate,
+    /// 5: Land where the breach happened.
+    Land,
+}
+
+impl FenceAction {
+    /// The action GF_ACTION = `v` selects.
+    pub fn from_param(v: f64) -> Self {
+        match v as i64 {
+            0 => FenceAction::None,
+            1 => FenceAction::Warning,
+            3 => FenceAction::Return,
+            4 => FenceAction::Terminate,
+            5 => FenceAction::Land,
+            _ => FenceAction::Hold,
+        }
+    }
+}
+
+impl Vehicle {
+    /// Why world-NED `p` lies outside the fence (naming the parameter), if it does.
+    pub(super) fn outside_fence(&self, p: &Vector3<f64>) -> Option<String> {
+        let s = &self.settings;
+        let d = p - self.home;
+        let horizontal = d.xy().norm();
+        let height = -d.z;
+        if s.fence_horizontal > 0.0 && horizontal > s.fence_horizontal {
+            return Some(format!(
+                "{horizontal:.1} m from home, beyond the geofence GF_MAX_HOR_DIST {} m",
+                s.fence_horizontal
+            ));
+        }
+        if s.fence_vertical > 0.0 && height > s.fence_vertical {
+            return Some(format!(
+                "{height:.1} m above home, beyond the geofence GF_MAX_VER_DIST {} m",
+                s.fence_vertical
+            ));
+        }
+        None
+    }
+
+    /// The first stored mission item whose target lies outside the fence, named.
+    pub(super) fn mission_outside_fence(&self) -> Option<String> {
+        self.mission
+            .items()
+            .iter()
+            .enumerate()
+            .find_map(|(i, item)| {
+                let at = item.target(
+                    &self.cfg.plane,
+                    &self.home,
+                    &self.local_origin,
+                    &self.here(),
+                )?;
+                self.outside_fence(&at)
+                    .map(|why| format!("item {i} lies {why}"))
+            })
+    }
+
+    /// Acts on a breach once per excursion (back inside re-arms the check).
+    pub(super) fn check_fence(&mut self, now: TimeUs) {
+        if !self.flying() {
+            self.fence_breached = false;
+            return;
+        }
+        let Some(why) = self.outside_fence(&self.frame.position) else {
+            self.fence_breached = false;
+            return;
+        };
+        if std::mem::replace(&mut self.fence_breached, true) {
+            return;
+        }
+        let action = FenceAction::from_param(self.settings.fence_action);
+        let what = match action {
+            FenceAction::None | FenceAction::Warning => "no action (GF_ACTION)",
+            FenceAction::Hold => "holding position",
+            FenceAction::Return => "returning to launch",
+            FenceAction::Terminate => "flight termination",
+            FenceAction::Land => "landing",
+        };
+        if action != FenceAction::None {
+            self.say(
+                Severity::Critical,
+                format!("Geofence breached: {why}: {what}"),
+            );
+        }
+        let mode = match action {
+            FenceAction::None | FenceAction::Warning => return,
+            FenceAction::Terminate => {
+                self.disarm("flight termination (geofence)");
+                return;
+            }
+            FenceAction::Hold => {
+                self.enter_hold(now, None);
+                self.failsafe = true;
+                return;
+            }
+            FenceAction::Return => FlightMode::Rtl,
+            FenceAction::Land => FlightMode::Land,
+        };
+        if self.mode != mode && self.mode != FlightMode::Land {
+            let _ = self.set_mode(mode, now);
+        }
+        self.failsafe = true;
+    }
+}
+
+#[cfg(test)]
+#[path = "geofence_tests.rs"]
+mod tests;
