@@ -19,6 +19,7 @@ pub mod diagnostics;
 mod flight_controller;
 pub mod geometry;
 pub mod integrator;
+pub mod memo;
 pub mod model;
 pub mod pid;
 mod pid_tuning;

@@ -10,6 +10,7 @@
 
 use super::desaturation::fit_common_mode;
 use super::integrator::ConditionalIntegrator;
+use super::memo::{Memo, low_pass_gain};
 use super::model::AirframeModel;
 use super::poles::{LoopGains, PolePattern};
 use super::smdo::{SmdoChannel, SmdoParams};
@@ -59,6 +60,9 @@ pub struct RotorLoop {
     fit: [[f64; 2]; ROTOR_COUNT],
     last_torque: [f64; ROTOR_COUNT],
     slew_limited: bool,
+    /// The fit's two low-pass gains (v̂'s lag, the forgetting) for the last dt and tuning.
+    #[serde(skip)]
+    fit_gains: [Memo; 2],
 }
 
 impl RotorLoop {
@@ -73,6 +77,7 @@ impl RotorLoop {
             fit: [[0.0; 2]; ROTOR_COUNT],
             last_torque: [0.0; ROTOR_COUNT],
             slew_limited: false,
+            fit_gains: [Memo::default(); 2],
         }
     }
 
@@ -184,17 +189,15 @@ impl RotorLoop {
         let lag = &mut self.lagged_torque[i];
         let b = (t.observer.beta * dt).min(1.0);
         lag[0] += b * (self.last_torque[i] - lag[0]);
-        let c = if t.observer.tau > 0.0 {
-            1.0 - (-dt / t.observer.tau).exp()
-        } else {
-            1.0
-        };
+        let c = self.fit_gains[0].get(dt, t.observer.tau, low_pass_gain);
         lag[1] += c * (lag[0] - lag[1]);
         let tau_l = lag[1];
         if !t.learn_effectiveness || tau_l <= t.effectiveness_torque_min {
             return;
         }
-        let a = 1.0 - (-dt / t.effectiveness_time_constant.max(dt)).exp();
+        let a = self.fit_gains[1].get(dt, t.effectiveness_time_constant, |dt, tc| {
+            1.0 - (-dt / tc.max(dt)).exp()
+        });
         let f = &mut self.fit[i];
         f[0] += a * (tau_l * jz * self.observer[i].v_hat() - f[0]);
         f[1] += a * (tau_l * tau_l - f[1]);

@@ -13,6 +13,7 @@
 //! The switching term is the boundary-layer form v = ρ·sat(β s / ρ) (a linear observer of
 //! bandwidth β inside the layer); `β = ∞` gives the bare ρ·sign(s), with sign(0) = 0.
 
+use super::memo::{Memo, low_pass_gain};
 use serde::{Deserialize, Serialize};
 
 /// Sign with sign(0) = 0 (Rust's `f64::signum(0.0)` is +1, which would kick v̂ at start-up).
@@ -47,6 +48,9 @@ pub struct SmdoChannel {
     v: f64,
     v_hat: f64,
     s: f64,
+    /// The low-pass gain for the last (dt, τ): one `exp` per controller instead of per tick.
+    #[serde(skip)]
+    gain: Memo,
 }
 
 impl SmdoChannel {
@@ -57,6 +61,7 @@ impl SmdoChannel {
             v: 0.0,
             v_hat: 0.0,
             s: 0.0,
+            gain: Memo::default(),
         }
     }
 
@@ -80,11 +85,7 @@ impl SmdoChannel {
     pub fn observe(&mut self, p: &SmdoParams, chi: f64, dt: f64) {
         self.s = chi + self.z;
         self.v = switching(p, self.s);
-        let a = if p.tau > 0.0 {
-            1.0 - (-dt / p.tau).exp()
-        } else {
-            1.0
-        };
+        let a = self.gain.get(dt, p.tau, low_pass_gain);
         self.v_hat += a * (self.v - self.v_hat);
     }
 

@@ -7,6 +7,7 @@
 
 use super::geometry::DOWN;
 use super::integrator::{ConditionalIntegrator, IntegratorLimits};
+use super::memo::Memo;
 use super::poles::{LoopGains, PolePattern};
 use super::position_reference::PositionReference;
 use super::smdo::{SmdoParams, SmdoVector};
@@ -56,6 +57,9 @@ pub struct TranslationLoop {
     gains: [LoopGains; 3],
     observer: SmdoVector,
     integral: [ConditionalIntegrator; 3],
+    /// tan(tilt_max) of the tilt cone, computed once.
+    #[serde(skip)]
+    tan_tilt: Memo,
 }
 
 impl TranslationLoop {
@@ -67,6 +71,7 @@ impl TranslationLoop {
             gains: [gxy, gxy, gz],
             observer: SmdoVector::init(&-velocity),
             integral: [ConditionalIntegrator::default(); 3],
+            tan_tilt: Memo::default(),
         }
     }
 
@@ -100,7 +105,8 @@ impl TranslationLoop {
             let psi0 = r.acceleration[i] - gravity * DOWN[i] + g.k_p * ed[i] + g.k_i * e[i];
             gamma[i] = psi0 + v_hat[i] + g.k * sigma;
         }
-        let (gamma, limited) = limit(t, gamma);
+        let tan_tilt = self.tan_tilt.get(t.tilt_max, 0.0, |a, _| a.tan());
+        let (gamma, limited) = limit(t, tan_tilt, gamma);
         for i in 0..3 {
             self.integral[i].step(&t.integral, e[i], limited[i], dt);
         }
@@ -115,13 +121,13 @@ impl TranslationLoop {
 }
 
 /// The limits of γ, in order: upward component in [up_min, specific_thrust_max]; horizontal
-/// part within the tilt cone and inside the |γ| ≤ specific_thrust_max sphere.
-fn limit(t: &TranslationTuning, gamma: Vector3<f64>) -> (Vector3<f64>, [bool; 3]) {
+/// part within the tilt cone (`tan_tilt` = tan(tilt_max)) and inside the
+/// |γ| ≤ specific_thrust_max sphere.
+fn limit(t: &TranslationTuning, tan_tilt: f64, gamma: Vector3<f64>) -> (Vector3<f64>, [bool; 3]) {
     let up_raw = -gamma.z;
     let up = up_raw.clamp(t.up_min, t.specific_thrust_max);
     let h = Vector3::new(gamma.x, gamma.y, 0.0);
-    let h_max =
-        (t.tilt_max.tan() * up).min((t.specific_thrust_max.powi(2) - up * up).max(0.0).sqrt());
+    let h_max = (tan_tilt * up).min((t.specific_thrust_max.powi(2) - up * up).max(0.0).sqrt());
     let hn = h.norm();
     let (h, h_lim) = if hn > h_max {
         (h * (h_max / hn), true)
