@@ -32,6 +32,7 @@ from typing import Iterator, List, Optional
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 # pymavlink picks its dialect module at import: MAVLink 2 (x4 sitl speaks 2, PARAM_ERROR is 345)
 os.environ.setdefault("MAVLINK20", "1")
+LEADER = re.compile(r"^formation leader: sysid 250 compid 191, bound (\S+):(\d+)")
 ROW = re.compile(r"^\s*(\d+)\s+(\d+)\s+(\S+):(\d+)\s+(\S+):(\d+)\s+(\S+):(\d+)\s+(\S+):(\d+)\s*$")
 
 
@@ -66,6 +67,12 @@ class Swarm:
     vehicles: List[Vehicle]
     port_offset: int
     output: List[str] = field(default_factory=list)
+    leader_port: Optional[int] = None
+
+    @property
+    def leader_url(self) -> str:
+        """pymavlink sending to the formation leader's own port (14530 + offset)."""
+        return f"udpout:127.0.0.1:{self.leader_port}"
 
     @property
     def gcs_url(self) -> str:
@@ -99,7 +106,7 @@ def free_offset(vehicles: int) -> int:
     for _ in range(200):
         off = rng.randrange(1000, 40000, 10)
         # vehicle 10 and up push their API link into the GCS port's range: a set, not a list
-        ports = {14550 + off}
+        ports = {14550 + off, 14530 + off}  # 14530: the formation leader
         for i in range(vehicles):
             ports |= {14540 + off + i, 14580 + off + i, 18570 + off + i}
         if max(ports) < 65000 and _ports_free(sorted(ports)):
@@ -168,7 +175,8 @@ def sitl(vehicles: int = 3, speed: float = 1.0, args=(), timeout: float = 20.0,
                 table.append(Vehicle(int(m[1]), int(m[2]), int(m[4]), int(m[6]), int(m[8]), int(m[10]), m[7]))
         if len(table) != vehicles:
             raise RuntimeError("unexpected start-up table:\n" + "\n".join(output))
-        swarm = Swarm(proc, table, offset, output)
+        leader = next((m for m in map(LEADER.match, output) if m), None)
+        swarm = Swarm(proc, table, offset, output, int(leader[2]) if leader else None)
         _wait_heartbeats(swarm.gcs_url, [v.sysid for v in table], timeout)
         yield swarm
     finally:

@@ -12,12 +12,13 @@ pub mod frames;
 pub mod heartbeats;
 pub mod host;
 pub mod inbound;
-// The leader indexes only its own per-vehicle tables, sized at start-up (never by network
-// data; its received datagram is sliced by the length recv reported); to be brought under
-// the deny above with get() like the rest of the layer.
-#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
 pub mod leader;
+pub mod leader_cmds;
+mod leader_core;
+pub mod leader_flight;
+mod leader_gcs;
 pub mod leader_msgs;
+pub mod leader_params;
 pub mod outbound;
 pub mod peers;
 pub mod ports;

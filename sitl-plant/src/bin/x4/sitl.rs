@@ -3,8 +3,9 @@
 
 use crate::CliError;
 use anyhow::Context;
+use autopilot::formation::FormationGeometry;
 use autopilot::link::host::bus;
-use autopilot::link::leader::{LeaderConfig, fly};
+use autopilot::link::leader::{LEADER_PORT, LeaderConfig, ScenarioFlight, bind_leader, fly};
 use autopilot::link::ports::PortPlan;
 use autopilot::link::serve::{bind, serve};
 use autopilot::vehicle::TangentPlane;
@@ -82,9 +83,16 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
         );
     }
     let gcs = plan.vehicles[0].gcs_push.port();
+    let leader = leader_bind(plan, args);
+    s += &format!(
+        "formation leader: sysid 250 compid 191, bound {leader}, heartbeats to {gcs} (FORM_* parameters, commands 31010-31014: docs/formation-leader.md)\n"
+    );
     s += "connect:\n";
     s += &format!(
         "  pymavlink, every vehicle (GCS):  mavutil.mavlink_connection('udpin:0.0.0.0:{gcs}')\n"
+    );
+    s += &format!(
+        "  formation leader: pymavlink mavutil.mavlink_connection('udpout:{leader}', source_system=255)\n"
     );
     for v in &plan.vehicles {
         s += &format!(
@@ -125,6 +133,10 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         .build()
         .context("starting the network runtime")?;
     let sockets = rt.block_on(bind(&plan)).map_err(CliError::usage)?;
+    let leader_at = leader_bind(&plan, &args);
+    let leader_socket = rt
+        .block_on(bind_leader(leader_at))
+        .map_err(CliError::usage)?;
     let opts = SitlOptions {
         vehicles: plan.vehicles.len(),
         seed: args.seed,
@@ -165,10 +177,10 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
             let rx = rx.clone();
             async move { serve(&plan, sockets, links, plane, args.tlog, rx).await }
         });
-        if let Some(f) = flight {
-            let cfg = leader_config(&plan, &f, plane, speed);
+        {
+            let cfg = leader_config(&plan, flight, plane, speed, leader_at);
             tokio::spawn(async move {
-                let r = fly(cfg, f.formation, rx, |n| {
+                let r = fly(cfg, leader_socket, rx, |n| {
                     println!("{n}");
                     let _ = std::io::stdout().flush();
                 })
@@ -210,13 +222,25 @@ fn scenario_flight(name: &str, n: usize) -> Result<LeaderFlight, CliError> {
         .map_err(|e| CliError::usage(anyhow::anyhow!("--scenario {name}: {e}")))
 }
 
+/// The formation leader's own socket: [`LEADER_PORT`] + the port offset, on the vehicles'
+/// address (loopback unless --bind says otherwise).
+fn leader_bind(plan: &PortPlan, args: &SitlArgs) -> SocketAddr {
+    let ip = plan
+        .vehicles
+        .first()
+        .map(|v| v.gcs_bind.ip())
+        .unwrap_or(args.bind);
+    SocketAddr::new(ip, LEADER_PORT.saturating_add(args.port_offset))
+}
+
 /// The formation leader reaches vehicle i on its GCS socket (PX4's 18570+i), as a ground
-/// station does; it binds only an ephemeral port of its own.
+/// station does; it binds a port of its own ([`leader_bind`]), never 14540+i or 14550.
 fn leader_config(
     plan: &PortPlan,
-    f: &LeaderFlight,
+    f: Option<LeaderFlight>,
     plane: TangentPlane,
     speed: f64,
+    bind: SocketAddr,
 ) -> LeaderConfig {
     let reach = |a: SocketAddr| {
         if a.ip().is_unspecified() {
@@ -226,18 +250,21 @@ fn leader_config(
         }
     };
     let vehicles: Vec<SocketAddr> = plan.vehicles.iter().map(|v| reach(v.gcs_bind)).collect();
-    let bind = vehicles[0].ip();
     LeaderConfig {
         system_ids: plan.vehicles.iter().map(|v| v.system_id).collect(),
         gcs: plan.vehicles.first().map(|v| v.gcs_push),
         vehicles,
         bind,
         plane,
-        speed,
+        speed: if speed.is_finite() { speed } else { 1.0 },
         rate_hz: 100.0,
-        setup: f.setup.clone(),
-        timeline: f.timeline.clone(),
-        duration: f.duration,
+        geometry: FormationGeometry::default(),
+        scenario: f.map(|f| ScenarioFlight {
+            formation: f.formation,
+            setup: f.setup,
+            timeline: f.timeline,
+            duration: f.duration,
+        }),
     }
 }
 

@@ -1,0 +1,496 @@
+//! The formation leader's state: what it knows of each vehicle (from its telemetry), the
+//! commands it has asked of them (resent until ACKed), and its socket. The flight phases
+//! are [`super::leader_flight`], the ground-station side [`super::leader_gcs`].
+
+use super::leader::{LeaderAction, LeaderConfig, ScenarioFlight};
+use super::leader_msgs::{Framer, command_long, heartbeat, local_fix, local_origin, param_set};
+use super::leader_params::FormParams;
+use crate::formation::{Formation, FormationGeometry, Reference, VehicleFix};
+use crate::vehicle::FlightMode;
+use mavlink::dialects::common::{self as mav, MavMessage};
+use mavlink::{MavlinkReader, Message};
+use nalgebra::Vector3;
+use std::net::SocketAddr;
+use std::time::{Duration, Instant};
+use tokio::net::UdpSocket;
+
+/// Telemetry rate the leader asks of each vehicle's GCS link for the fixes it needs, µs.
+const FIX_INTERVAL_US: f32 = 10_000.0;
+/// Extrapolation of a fix beyond this age is not trusted, s.
+const MAX_EXTRAPOLATION: f64 = 0.1;
+/// Rate of EXTENDED_SYS_STATE the leader asks for, to see take-offs and spool-ups, µs.
+const STATE_INTERVAL_US: f32 = 50_000.0;
+/// A command not ACKed is resent after this long.
+const RESEND: Duration = Duration::from_millis(300);
+/// ... this many times at most.
+const MAX_TRIES: u32 = 20;
+/// A ground station silent this long is forgotten.
+const GCS_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// What the leader knows of one vehicle.
+#[derive(Debug, Default, Clone)]
+pub(super) struct Peer {
+    /// Where its local frame starts in the world frame (from HOME_POSITION).
+    pub origin: Option<Vector3<f64>>,
+    /// Local position, velocity and when they arrived.
+    pub fix: Option<(Vector3<f64>, Vector3<f64>, Instant)>,
+    /// MAV_LANDED_STATE of the latest EXTENDED_SYS_STATE.
+    pub landed: Option<mav::MavLandedState>,
+    /// Flight mode of the latest HEARTBEAT.
+    pub mode: Option<FlightMode>,
+}
+
+impl Peer {
+    /// In the air and done climbing (take-off over).
+    pub fn airborne(&self) -> bool {
+        self.landed == Some(mav::MavLandedState::MAV_LANDED_STATE_IN_AIR)
+            && self.mode != Some(FlightMode::Takeoff)
+    }
+}
+
+/// Why a command was sent, so its outcome is found again.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Purpose {
+    /// DO_SET_MODE.
+    Mode,
+    /// Arming.
+    Arm,
+    /// NAV_TAKEOFF.
+    Takeoff,
+    /// A scenario's timeline (fault injection).
+    Timeline,
+}
+
+#[derive(Debug, Clone)]
+pub(super) struct Pending {
+    vehicle: usize,
+    purpose: Purpose,
+    command: mav::MavCmd,
+    params: [f32; 7],
+    sent: Option<Instant>,
+    tries: u32,
+    result: Option<bool>,
+}
+
+/// Where the leader is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Phase {
+    /// Nothing engaged: heartbeat and answers only.
+    Idle,
+    /// A scenario waits for every vehicle's home and first fix.
+    Setup,
+    /// A scenario streams ground setpoints, asks for OFFBOARD, then arms.
+    Engaging,
+    /// An engage from a ground station: vehicles on the ground arm and take off.
+    Launch,
+    /// Flying the formation since vehicle time `t0`.
+    Flying {
+        /// Vehicle time of formation time 0, s.
+        t0: f64,
+    },
+    /// Asking the streamed vehicles to hold, then idle.
+    Holding,
+}
+
+/// The leader.
+pub(super) struct Leader<R> {
+    pub cfg: LeaderConfig,
+    pub socket: UdpSocket,
+    pub framer: Framer,
+    pub peers: Vec<Peer>,
+    /// Latest vehicle time seen (s) and when.
+    pub clock: Option<(f64, Instant)>,
+    pub phase: Phase,
+    pub cmds: Vec<Pending>,
+    pub scenario: Option<ScenarioFlight>,
+    pub formation: Option<Formation>,
+    pub params: FormParams,
+    /// Vehicles the ground station wants in the formation.
+    pub members: Vec<bool>,
+    /// Vehicles that get setpoints.
+    pub streamed: Vec<bool>,
+    /// Vehicles added in flight, still taking off before they join.
+    pub joining: Vec<bool>,
+    /// The leader vehicle is flown by someone else (engaged from a ground station): only
+    /// the followers are streamed, their slots relative to its measured fix.
+    pub free: bool,
+    pub next_action: usize,
+    pub fixes: Vec<VehicleFix>,
+    pub refs: Vec<Reference>,
+    /// Ground stations heard from, and when.
+    pub gcs: Vec<(SocketAddr, Instant)>,
+    pub text_id: u16,
+    pub report: R,
+}
+
+fn mode_params(mode: FlightMode) -> [f32; 7] {
+    let (main, sub) = mode.px4();
+    [1.0, f32::from(main), f32::from(sub), 0.0, 0.0, 0.0, 0.0]
+}
+
+impl<R: FnMut(String)> Leader<R> {
+    pub fn new(mut cfg: LeaderConfig, socket: UdpSocket, report: R) -> Self {
+        let n = cfg.vehicles.len();
+        let scenario = cfg.scenario.take();
+        let (geometry, min_separation) = match &scenario {
+            Some(s) => (
+                s.formation.layout().geometry,
+                FormParams::min_separation_of(&s.formation.plan().avoidance),
+            ),
+            None => (cfg.geometry, 0.0),
+        };
+        let leader_index = scenario
+            .as_ref()
+            .and_then(|s| s.formation.layout().members.first().copied())
+            .unwrap_or(0);
+        let params = FormParams {
+            geometry: FormationGeometry { ..geometry },
+            leader: cfg.system_ids.get(leader_index).copied().unwrap_or(1),
+            min_separation,
+            enabled: scenario.is_some(),
+        };
+        Leader {
+            phase: if scenario.is_some() {
+                Phase::Setup
+            } else {
+                Phase::Idle
+            },
+            cfg,
+            socket,
+            framer: Framer::default(),
+            peers: vec![Peer::default(); n],
+            clock: None,
+            cmds: Vec::new(),
+            scenario,
+            formation: None,
+            params,
+            members: vec![true; n],
+            streamed: vec![false; n],
+            joining: vec![false; n],
+            free: false,
+            next_action: 0,
+            fixes: Vec::with_capacity(n),
+            refs: Vec::with_capacity(n),
+            gcs: Vec::new(),
+            text_id: 0,
+            report,
+        }
+    }
+
+    /// Index of the vehicle with system id `sys`.
+    pub fn index_of(&self, sys: u8) -> Option<usize> {
+        (sys != 0)
+            .then(|| self.cfg.system_ids.iter().position(|&s| s == sys))
+            .flatten()
+    }
+
+    /// The system ids known so far.
+    pub fn known_ids(&self) -> Vec<u8> {
+        self.cfg
+            .system_ids
+            .iter()
+            .copied()
+            .filter(|&s| s != 0)
+            .collect()
+    }
+
+    /// Vehicle time now, extrapolated from the latest telemetry.
+    pub fn now(&self) -> Option<f64> {
+        self.clock
+            .map(|(t, at)| t + at.elapsed().as_secs_f64() * self.cfg.speed)
+    }
+
+    pub async fn send(&mut self, vehicle: usize, msg: &MavMessage) {
+        let f = self.framer.frame(msg);
+        if let Some(addr) = self.cfg.vehicles.get(vehicle).copied()
+            && let Err(e) = self.socket.send_to(&f, addr).await
+        {
+            tracing::debug!("formation leader: send to {addr}: {e}");
+        }
+    }
+
+    /// A datagram from `from`: a vehicle's telemetry, or a ground station's request.
+    pub async fn datagram(&mut self, data: &[u8], from: SocketAddr) {
+        let vehicle = self.cfg.vehicles.iter().position(|&a| a == from);
+        let mut reader = MavlinkReader::new(data);
+        for _ in 0..64 {
+            let Ok(raw) = reader.read_any_raw_message::<MavMessage>() else {
+                break;
+            };
+            let Ok(sys) = u8::try_from(raw.system_id()) else {
+                continue;
+            };
+            let comp = raw.component_id();
+            let Ok(msg) = MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) else {
+                continue;
+            };
+            match vehicle {
+                Some(i) => self.vehicle_message(i, sys, comp, msg),
+                None => self.gcs_message(from, sys, comp, msg).await,
+            }
+        }
+    }
+
+    fn vehicle_message(&mut self, i: usize, sys: u8, comp: u8, msg: MavMessage) {
+        let Some(&known) = self.cfg.system_ids.get(i) else {
+            return;
+        };
+        if known == 0 {
+            // an external vehicle names itself with its autopilot's heartbeat
+            if let MavMessage::HEARTBEAT(h) = &msg
+                && comp == 1
+                && h.autopilot != mav::MavAutopilot::MAV_AUTOPILOT_INVALID
+                && !self.cfg.system_ids.contains(&sys)
+                && let Some(s) = self.cfg.system_ids.get_mut(i)
+            {
+                *s = sys;
+                (self.report)(format!(
+                    "formation leader: {} is system {sys}",
+                    self.cfg
+                        .vehicles
+                        .get(i)
+                        .map(|a| a.to_string())
+                        .unwrap_or_default()
+                ));
+            }
+            return;
+        }
+        if sys != known {
+            return;
+        }
+        let Some(peer) = self.peers.get_mut(i) else {
+            return;
+        };
+        match msg {
+            MavMessage::LOCAL_POSITION_NED(l) => {
+                let t = f64::from(l.time_boot_ms) * 1e-3;
+                if let Some((p, v)) = local_fix(&l) {
+                    peer.fix = Some((p, v, Instant::now()));
+                }
+                if self.clock.is_none_or(|(c, _)| t >= c) {
+                    self.clock = Some((t, Instant::now()));
+                }
+            }
+            MavMessage::HEARTBEAT(h) if comp == 1 => {
+                let main = ((h.custom_mode >> 16) & 0xff) as u8;
+                let sub = (h.custom_mode >> 24) as u8;
+                peer.mode = FlightMode::from_px4(main, sub);
+            }
+            MavMessage::EXTENDED_SYS_STATE(x) => peer.landed = Some(x.landed_state),
+            MavMessage::HOME_POSITION(h) => match local_origin(&h, &self.cfg.plane) {
+                Some(o) => peer.origin = Some(o),
+                None => (self.report)(format!(
+                    "formation leader: system {known} sent a HOME_POSITION that is not a number, ignored"
+                )),
+            },
+            MavMessage::COMMAND_ACK(a) => self.acked(i, known, &a),
+            MavMessage::STATUSTEXT(s) => {
+                let text = s
+                    .text
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_owned();
+                if s.severity as u8 <= mav::MavSeverity::MAV_SEVERITY_WARNING as u8 {
+                    (self.report)(format!("vehicle {known}: {text}"));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn acked(&mut self, i: usize, sys: u8, a: &mav::COMMAND_ACK_DATA) {
+        let ok = a.result == mav::MavResult::MAV_RESULT_ACCEPTED;
+        let temporary = matches!(
+            a.result,
+            mav::MavResult::MAV_RESULT_TEMPORARILY_REJECTED
+                | mav::MavResult::MAV_RESULT_IN_PROGRESS
+        );
+        let mut refused = false;
+        for p in self
+            .cmds
+            .iter_mut()
+            .filter(|p| p.vehicle == i && p.command == a.command && p.result.is_none())
+        {
+            if ok {
+                p.result = Some(true);
+            } else if !temporary {
+                p.result = Some(false);
+                refused = true;
+            }
+        }
+        if refused {
+            (self.report)(format!(
+                "formation leader: vehicle {sys} refused {:?} ({:?})",
+                a.command, a.result
+            ));
+        }
+    }
+
+    /// Asks `command` of vehicle `vehicle`, resent until ACKed; an unanswered request of
+    /// the same command to the same vehicle is superseded.
+    pub fn request(
+        &mut self,
+        vehicle: usize,
+        purpose: Purpose,
+        command: mav::MavCmd,
+        params: [f32; 7],
+    ) {
+        self.cmds
+            .retain(|p| !(p.vehicle == vehicle && p.command == command && p.result.is_none()));
+        self.cmds
+            .retain(|p| !(p.vehicle == vehicle && p.purpose == purpose && p.result.is_some()));
+        self.cmds.push(Pending {
+            vehicle,
+            purpose,
+            command,
+            params,
+            sent: None,
+            tries: 0,
+            result: None,
+        });
+    }
+
+    /// DO_SET_MODE `mode` on vehicle `vehicle`.
+    pub fn request_mode(&mut self, vehicle: usize, mode: FlightMode) {
+        self.request(
+            vehicle,
+            Purpose::Mode,
+            mav::MavCmd::MAV_CMD_DO_SET_MODE,
+            mode_params(mode),
+        );
+    }
+
+    /// The outcome of the latest `purpose` request to `vehicle`: `None` if never asked,
+    /// `Some(None)` while unanswered.
+    pub fn status(&self, vehicle: usize, purpose: Purpose) -> Option<Option<bool>> {
+        self.cmds
+            .iter()
+            .rev()
+            .find(|p| p.vehicle == vehicle && p.purpose == purpose)
+            .map(|p| p.result)
+    }
+
+    /// Forgets every outcome of `purposes` for `vehicle` (a new launch starts afresh).
+    pub fn forget(&mut self, vehicle: usize, purposes: &[Purpose]) {
+        self.cmds
+            .retain(|p| !(p.vehicle == vehicle && purposes.contains(&p.purpose)));
+    }
+
+    /// Whether every request of `purpose` is answered.
+    pub fn settled(&self, purpose: Purpose) -> bool {
+        self.cmds
+            .iter()
+            .filter(|p| p.purpose == purpose)
+            .all(|p| p.result.is_some())
+    }
+
+    /// Sends what is due (first send, or a resend after [`RESEND`]).
+    pub async fn drive(&mut self) {
+        let mut out = Vec::new();
+        for p in self.cmds.iter_mut() {
+            if p.result.is_some() || p.sent.is_some_and(|s| s.elapsed() < RESEND) {
+                continue;
+            }
+            if p.tries >= MAX_TRIES {
+                p.result = Some(false);
+                continue;
+            }
+            p.tries += 1;
+            p.sent = Some(Instant::now());
+            out.push((p.vehicle, p.command, p.params));
+        }
+        for (v, c, params) in out {
+            let sys = self.cfg.system_ids.get(v).copied().unwrap_or(0);
+            self.send(v, &command_long(sys, c, params)).await;
+        }
+    }
+
+    pub async fn act(&mut self, a: &LeaderAction) {
+        match a {
+            LeaderAction::Param {
+                vehicle,
+                name,
+                value,
+            } => {
+                if let Some(&sys) = self.cfg.system_ids.get(*vehicle) {
+                    self.send(*vehicle, &param_set(sys, name, *value)).await;
+                }
+            }
+            LeaderAction::Command {
+                vehicle,
+                command,
+                params,
+            } => self.request(*vehicle, Purpose::Timeline, *command, *params),
+        }
+    }
+
+    /// Every vehicle's world-frame fix now, extrapolated from its latest telemetry; `false`
+    /// until every vehicle has a home and a fix.
+    pub fn world_fixes(&mut self) -> bool {
+        self.fixes.clear();
+        for p in &self.peers {
+            let (Some(o), Some((pos, vel, at))) = (p.origin, p.fix) else {
+                return false;
+            };
+            let age = (at.elapsed().as_secs_f64() * self.cfg.speed).min(MAX_EXTRAPOLATION);
+            self.fixes.push(VehicleFix {
+                position: o + pos + vel * age,
+                velocity: vel,
+            });
+        }
+        true
+    }
+
+    /// Once a second: the heartbeat to every vehicle and ground station, the telemetry the
+    /// leader needs while it flies, forgotten ground stations and answered commands.
+    pub async fn housekeeping(&mut self) {
+        let hb = self.framer.frame(&heartbeat());
+        self.gcs.retain(|(_, at)| at.elapsed() < GCS_TIMEOUT);
+        for to in self.gcs_targets() {
+            let _ = self.socket.send_to(&hb, to).await;
+        }
+        self.cmds.retain(|p| {
+            p.result.is_none()
+                || p.sent
+                    .is_some_and(|s| s.elapsed() < Duration::from_secs(30))
+        });
+        let flying = self.phase != Phase::Idle;
+        for i in 0..self.cfg.vehicles.len() {
+            let sys = self.cfg.system_ids.get(i).copied().unwrap_or(0);
+            self.send(i, &heartbeat()).await;
+            if sys == 0 {
+                continue;
+            }
+            if flying {
+                for (id, us) in [(32.0, FIX_INTERVAL_US), (245.0, STATE_INTERVAL_US)] {
+                    let msg = command_long(
+                        sys,
+                        mav::MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+                        [id, us, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    );
+                    self.send(i, &msg).await;
+                }
+            }
+            if self.peers.get(i).is_some_and(|p| p.origin.is_none()) {
+                let msg = command_long(
+                    sys,
+                    mav::MavCmd::MAV_CMD_REQUEST_MESSAGE,
+                    [242.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                );
+                self.send(i, &msg).await;
+            }
+        }
+    }
+
+    /// Where the leader's own messages go: every ground station heard from, and 14550.
+    pub fn gcs_targets(&self) -> Vec<SocketAddr> {
+        let mut to: Vec<SocketAddr> = self.gcs.iter().map(|(a, _)| *a).collect();
+        if let Some(g) = self.cfg.gcs
+            && !to.contains(&g)
+        {
+            to.push(g);
+        }
+        to
+    }
+}

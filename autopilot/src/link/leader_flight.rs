@@ -1,0 +1,376 @@
+//! The formation leader's flight phases, one tick at a time: a scenario's start on the
+//! ground (OFFBOARD, arm, the whole formation streamed), an engage from a ground station
+//! (arm and take off whoever is on the ground, then stream the followers around the leader
+//! vehicle wherever it is flown), changes in flight as [`Formation`] events, and the hold
+//! at the end.
+
+use super::leader_core::{Leader, Phase, Purpose};
+use super::leader_msgs::setpoint;
+use super::leader_params::FormParams;
+use crate::formation::{
+    Formation, FormationChange, FormationEvent, FormationPlan, LeaderPath, StartSchedule,
+    VehicleFix,
+};
+use crate::vehicle::FlightMode;
+use mavlink::dialects::common as mav;
+
+/// Climb rate of the ground setpoints before scenario time 0, m/s: just enough for the
+/// vehicle to count it as a wish to fly, so its motors spool up at arming while the
+/// position stays on the ground.
+const LIFT_NUDGE: f64 = 0.15;
+/// A free leader's formation blends each change over at least this long, s.
+const FREE_TRANSITION: f64 = 3.0;
+
+/// The formation a ground station engages: `order[0]` leads wherever it is flown (a hover
+/// path at its place, so no acceleration is fed forward), the other members blend from
+/// where they are into their slots on the chapter's staggered start; the rest wait.
+pub fn free_formation(params: &FormParams, fixes: &[VehicleFix], order: &[usize]) -> Formation {
+    let holds: Vec<_> = fixes.iter().map(|f| f.position).collect();
+    let origin = order
+        .first()
+        .and_then(|&l| holds.get(l))
+        .copied()
+        .unwrap_or_default();
+    let path = LeaderPath::Hover {
+        origin: origin.into(),
+        altitude: 0.0,
+        climb_time: 1.0,
+    };
+    let mut plan = FormationPlan::simple(params.geometry, path, StartSchedule::default(), holds);
+    plan.avoidance = params.avoidance();
+    plan.transition_time = FREE_TRANSITION;
+    Formation::with_members(plan, order)
+}
+
+impl<R: FnMut(String)> Leader<R> {
+    /// Formation time now, if flying.
+    pub fn formation_time(&self) -> Option<f64> {
+        match self.phase {
+            Phase::Flying { t0 } => self.now().map(|now| now - t0),
+            _ => None,
+        }
+    }
+
+    /// The vehicle leading the formation now.
+    pub fn leader_index(&self) -> Option<usize> {
+        match &self.formation {
+            Some(f) => f.layout().members.first().copied(),
+            None => self.index_of(self.params.leader),
+        }
+    }
+
+    /// Schedules `change` now in the formation being flown; `false` if none is.
+    pub fn change(&mut self, change: FormationChange) -> bool {
+        let Some(t) = self.formation_time() else {
+            return false;
+        };
+        match self.formation.as_mut() {
+            Some(f) => {
+                f.schedule(FormationEvent { at: t, change });
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Streams every streamed vehicle its reference at formation time `t`; with `nudge`, a
+    /// climb-rate wish of [`LIFT_NUDGE`] on top (before scenario time 0).
+    async fn stream(&mut self, t: f64, nudge: bool) {
+        let Some(f) = self.formation.as_mut() else {
+            return;
+        };
+        if self.fixes.len() != self.peers.len() {
+            return;
+        }
+        f.commands(t, &self.fixes, &mut self.refs);
+        if nudge {
+            for r in &mut self.refs {
+                r.velocity.z = r.velocity.z.min(-LIFT_NUDGE);
+            }
+        }
+        let boot_ms = (self.now().unwrap_or(0.0) * 1e3).max(0.0) as u32;
+        for i in 0..self.refs.len() {
+            let (Some(true), Some(origin), Some(r), Some(&sys)) = (
+                self.streamed.get(i).copied(),
+                self.peers.get(i).and_then(|p| p.origin),
+                self.refs.get(i).copied(),
+                self.cfg.system_ids.get(i),
+            ) else {
+                continue;
+            };
+            let msg = setpoint(sys, boot_ms, &r, 0.0, &origin);
+            self.send(i, &msg).await;
+        }
+    }
+
+    /// Arms and takes off vehicle `i` if it is on the ground; `Some(true)` once it is
+    /// airborne, `Some(false)` meanwhile, `None` if it refused.
+    fn launch_step(&mut self, i: usize) -> Option<bool> {
+        let peer = self.peers.get(i)?;
+        if peer.airborne() && peer.fix.is_some() && peer.origin.is_some() {
+            return Some(true);
+        }
+        if peer.landed == Some(mav::MavLandedState::MAV_LANDED_STATE_IN_AIR) {
+            return Some(false); // still climbing
+        }
+        let (arm, takeoff) = (
+            self.status(i, Purpose::Arm),
+            self.status(i, Purpose::Takeoff),
+        );
+        if arm == Some(Some(false)) || takeoff == Some(Some(false)) {
+            return None;
+        }
+        if arm.is_none() {
+            self.request(
+                i,
+                Purpose::Arm,
+                mav::MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+                [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            );
+        } else if arm == Some(Some(true)) && takeoff.is_none() {
+            // NaN altitude: the vehicle's MIS_TAKEOFF_ALT, as MAVSDK's takeoff() asks
+            self.request(
+                i,
+                Purpose::Takeoff,
+                mav::MavCmd::MAV_CMD_NAV_TAKEOFF,
+                [f32::NAN; 7],
+            );
+        }
+        Some(false)
+    }
+
+    /// Engages the formation: arm and take off the members on the ground, then fly.
+    pub fn engage(&mut self) {
+        if !matches!(self.phase, Phase::Idle | Phase::Holding) {
+            return;
+        }
+        let leader = self.index_of(self.params.leader).unwrap_or(0);
+        if let Some(m) = self.members.get_mut(leader) {
+            *m = true;
+        }
+        for i in 0..self.members.len() {
+            self.forget(i, &[Purpose::Arm, Purpose::Takeoff]);
+        }
+        self.params.enabled = true;
+        self.phase = Phase::Launch;
+        let ids = self.known_ids();
+        (self.report)(format!(
+            "formation leader: engaging {} vehicles of {} (leader {})",
+            self.members.iter().filter(|&&m| m).count(),
+            ids.len(),
+            self.params.leader
+        ));
+    }
+
+    /// Disengages: every streamed vehicle is put in Hold; the leader goes idle.
+    pub fn disengage(&mut self) {
+        if self.phase == Phase::Idle {
+            return;
+        }
+        for i in 0..self.streamed.len() {
+            if self.streamed.get(i) == Some(&true) {
+                self.request_mode(i, FlightMode::Hold);
+            }
+        }
+        self.params.enabled = false;
+        self.phase = Phase::Holding;
+        (self.report)("formation leader: disengaged, every streamed vehicle holds".into());
+    }
+
+    pub async fn tick(&mut self) {
+        let Some(now) = self.now() else { return };
+        let have = self.world_fixes();
+        match self.phase {
+            Phase::Idle => {}
+            Phase::Setup => {
+                if have {
+                    (self.report)("formation leader: every vehicle seen, engaging".into());
+                    let setup = self
+                        .scenario
+                        .as_mut()
+                        .map(|s| std::mem::take(&mut s.setup))
+                        .unwrap_or_default();
+                    for a in setup {
+                        self.act(&a).await;
+                    }
+                    self.formation = self.scenario.as_ref().map(|s| s.formation.clone());
+                    self.streamed.fill(true);
+                    for i in 0..self.streamed.len() {
+                        self.request_mode(i, FlightMode::Offboard);
+                    }
+                    self.phase = Phase::Engaging;
+                }
+            }
+            Phase::Engaging => self.engaging(now).await,
+            Phase::Launch => {
+                let mut all = true;
+                for i in 0..self.members.len() {
+                    if self.members.get(i) != Some(&true) {
+                        continue;
+                    }
+                    match self.launch_step(i) {
+                        Some(up) => all &= up,
+                        None => {
+                            let sys = self.cfg.system_ids.get(i).copied().unwrap_or(0);
+                            self.status_text(format!(
+                                "formation: vehicle {sys} did not arm or take off, left out"
+                            ))
+                            .await;
+                            if let Some(m) = self.members.get_mut(i) {
+                                *m = false;
+                            }
+                        }
+                    }
+                }
+                self.drive().await;
+                if all && have {
+                    self.start_free(now).await;
+                }
+            }
+            Phase::Flying { t0 } => self.flying(now, t0, have).await,
+            Phase::Holding => {
+                self.drive().await;
+                if self.settled(Purpose::Mode) {
+                    self.streamed.fill(false);
+                    self.joining.fill(false);
+                    self.formation = None;
+                    self.free = false;
+                    self.phase = Phase::Idle;
+                }
+            }
+        }
+    }
+
+    async fn engaging(&mut self, now: f64) {
+        self.stream(0.0, true).await;
+        for i in 0..self.streamed.len() {
+            if self.status(i, Purpose::Mode) == Some(Some(true))
+                && self.status(i, Purpose::Arm).is_none()
+            {
+                self.request(
+                    i,
+                    Purpose::Arm,
+                    mav::MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+                    [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                );
+            }
+        }
+        self.drive().await;
+        let n = self.cfg.vehicles.len();
+        // scenario time 0: every vehicle armed with its motors spooled up and its
+        // controller in charge (IN_AIR in OFFBOARD), the state `x4 sim` starts in
+        let spooled = self
+            .peers
+            .iter()
+            .all(|p| p.landed == Some(mav::MavLandedState::MAV_LANDED_STATE_IN_AIR));
+        let armed = (0..n).all(|i| self.status(i, Purpose::Arm) == Some(Some(true)));
+        if armed && spooled {
+            (self.report)(format!(
+                "formation leader: {n} vehicles armed in OFFBOARD, scenario time 0 = vehicle time {now:.3} s"
+            ));
+            self.phase = Phase::Flying { t0: now };
+        }
+    }
+
+    /// Every member airborne: the followers blend into their slots around the leader
+    /// vehicle, which is left to whoever flies it.
+    async fn start_free(&mut self, now: f64) {
+        let leader = self.index_of(self.params.leader).unwrap_or(0);
+        let mut order = vec![leader];
+        order.extend(
+            (0..self.members.len()).filter(|&i| i != leader && self.members.get(i) == Some(&true)),
+        );
+        self.formation = Some(free_formation(&self.params, &self.fixes, &order));
+        self.free = true;
+        self.streamed.fill(false);
+        for &i in order.iter().skip(1) {
+            if let Some(s) = self.streamed.get_mut(i) {
+                *s = true;
+            }
+        }
+        self.phase = Phase::Flying { t0: now };
+        // first setpoints before OFFBOARD is asked, as PX4 requires
+        self.stream(0.0, false).await;
+        for &i in order.iter().skip(1) {
+            self.request_mode(i, FlightMode::Offboard);
+        }
+        self.drive().await;
+        let text = format!(
+            "formation: engaged, leader {}, {} followers",
+            self.params.leader,
+            order.len() - 1
+        );
+        self.say(crate::vehicle::Severity::Info, text).await;
+    }
+
+    async fn flying(&mut self, now: f64, t0: f64, have: bool) {
+        let t = now - t0;
+        if self.scenario.is_some() && !self.free {
+            while let Some(a) = self
+                .scenario
+                .as_ref()
+                .and_then(|s| s.timeline.get(self.next_action))
+                .cloned()
+            {
+                if a.at > t {
+                    break;
+                }
+                self.act(&a.action).await;
+                self.next_action += 1;
+            }
+        }
+        self.join_step(t);
+        if have {
+            self.stream(t, false).await;
+        }
+        self.drive().await;
+        let over = self
+            .scenario
+            .as_ref()
+            .is_some_and(|s| !self.free && t >= s.duration);
+        if over {
+            (self.report)("formation leader: scenario over, every vehicle holds".into());
+            self.scenario = None;
+            self.disengage();
+        }
+    }
+
+    /// Vehicles added in flight take off first, then join from where they hover.
+    fn join_step(&mut self, t: f64) {
+        for i in 0..self.joining.len() {
+            if self.joining.get(i) != Some(&true) {
+                continue;
+            }
+            match self.launch_step(i) {
+                Some(true) => {
+                    let Some(p) = self.fixes.get(i).map(|f| f.position) else {
+                        continue;
+                    };
+                    if let Some(f) = self.formation.as_mut() {
+                        f.park(i, p);
+                        f.schedule(FormationEvent {
+                            at: t,
+                            change: FormationChange::Join { vehicle: i },
+                        });
+                    }
+                    if let Some(s) = self.streamed.get_mut(i) {
+                        *s = true;
+                    }
+                    if let Some(j) = self.joining.get_mut(i) {
+                        *j = false;
+                    }
+                    self.request_mode(i, FlightMode::Offboard);
+                }
+                Some(false) => {}
+                None => {
+                    if let Some(j) = self.joining.get_mut(i) {
+                        *j = false;
+                    }
+                    if let Some(m) = self.members.get_mut(i) {
+                        *m = false;
+                    }
+                }
+            }
+        }
+    }
+}
