@@ -47,10 +47,24 @@ pub struct Allocation {
 }
 
 /// The X allocator for one airframe model.
+///
+/// What depends only on the geometry — M⁻¹'s columns per rotor, each rotor's diagonal pair
+/// and the pairs themselves — is taken apart once here rather than on every tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Allocator {
     inverse: Matrix4<f64>,
     b: f64,
+    /// Roll and pitch columns of M⁻¹, per rotor.
+    roll: [f64; ROTOR_COUNT],
+    pitch: [f64; ROTOR_COUNT],
+    /// The collective column's first entry (1/4 for an X).
+    collective: f64,
+    /// |yaw column| (±1/(4κ) by pair for an X).
+    yaw: f64,
+    /// Each rotor's diagonal pair, ±1 (the sign of its yaw column).
+    sigma: [f64; ROTOR_COUNT],
+    /// The two diagonal pairs (σ = +1, σ = −1), if the geometry has two of each.
+    pairs: Option<([usize; 2], [usize; 2])>,
 }
 
 impl Allocator {
@@ -67,9 +81,19 @@ impl Allocator {
                 _ => -kappa * g.spin,
             }
         });
+        let inverse = m.try_inverse().unwrap_or_else(Matrix4::zeros);
+        let col = |k: usize| -> [f64; ROTOR_COUNT] { std::array::from_fn(|i| inverse[(i, k)]) };
+        let (c_t, c_y) = (col(0), col(3));
+        let sigma = c_y.map(f64::signum);
         Allocator {
-            inverse: m.try_inverse().unwrap_or_else(Matrix4::zeros),
+            inverse,
             b: model.thrust_coefficient,
+            roll: col(1),
+            pitch: col(2),
+            collective: c_t[0],
+            yaw: c_y[0].abs(),
+            sigma,
+            pairs: diagonal_pairs(&sigma),
         }
     }
 
@@ -94,9 +118,7 @@ impl Allocator {
         tau: &Vector3<f64>,
         speed_max: &[f64; ROTOR_COUNT],
     ) -> Allocation {
-        let col =
-            |k: usize| -> [f64; ROTOR_COUNT] { std::array::from_fn(|i| self.inverse[(i, k)]) };
-        let (c_t, c_r, c_p, c_y) = (col(0), col(1), col(2), col(3));
+        let (c_r, c_p, sigma) = (&self.roll, &self.pitch, &self.sigma);
         let lo = [self.b * tuning.speed_min.powi(2); ROTOR_COUNT];
         let hi: [f64; ROTOR_COUNT] = std::array::from_fn(|i| {
             self.b
@@ -107,13 +129,15 @@ impl Allocator {
         });
         let rp: [f64; ROTOR_COUNT] = std::array::from_fn(|i| c_r[i] * tau.x + c_p[i] * tau.y);
         // the collective column is 1/4 per rotor for an X; the yaw column ±1/(4κ) by pair
-        let common = thrust * c_t[0];
-        let c = c_y[0].abs();
-        let sigma: [f64; ROTOR_COUNT] = std::array::from_fn(|i| c_y[i].signum());
+        let common = thrust * self.collective;
+        let c = self.yaw;
         let y_d = tau.z * c * sigma[0];
         let give = tuning.yaw_give.max(0.0) * c;
         let y_band = (y_d.min(0.0) - give, y_d.max(0.0) + give);
-        let Some(fit) = fit_pairs(common, y_d, &rp, &sigma, &lo, &hi, y_band) else {
+        let Some(fit) = self
+            .pairs
+            .and_then(|pairs| fit_pairs(common, y_d, &rp, sigma, pairs, &lo, &hi, y_band))
+        else {
             // bounds that cannot hold even a level collective: clip rotor by rotor
             let fit = fit_common_mode(common, &rp, &lo, &hi);
             let force = fit.values;
@@ -139,6 +163,23 @@ impl Allocator {
     }
 }
 
+/// The two diagonal pairs of rotors, σ = +1 then σ = −1 (an X has two rotors of each spin);
+/// `None` for a geometry without two of each.
+fn diagonal_pairs(sigma: &[f64; ROTOR_COUNT]) -> Option<([usize; 2], [usize; 2])> {
+    let (mut pa, mut pb) = ([0usize; 2], [0usize; 2]);
+    let (mut na, mut nb) = (0, 0);
+    for (i, &s) in sigma.iter().enumerate() {
+        if s > 0.0 && na < 2 {
+            pa[na] = i;
+            na += 1;
+        } else if s < 0.0 && nb < 2 {
+            pb[nb] = i;
+            nb += 1;
+        }
+    }
+    (na == 2 && nb == 2).then_some((pa, pb))
+}
+
 /// The result of [`fit_pairs`]: roll/pitch scale λ, common part u and yaw part y.
 struct PairFit {
     scale: f64,
@@ -150,11 +191,13 @@ struct PairFit {
 /// λ (largest ≤ 1), u (nearest `u_d`), y (nearest `y_d`). Eliminating u and y from the box
 /// constraints (Fourier–Motzkin) leaves constraints λ·a ≤ b on pairs and quadruples of rotors;
 /// `None` if even λ = 0 does not fit.
+#[allow(clippy::too_many_arguments)]
 fn fit_pairs(
     u_d: f64,
     y_d: f64,
     rp: &[f64; ROTOR_COUNT],
     sigma: &[f64; ROTOR_COUNT],
+    (pa, pb): ([usize; 2], [usize; 2]),
     lo: &[f64; ROTOR_COUNT],
     hi: &[f64; ROTOR_COUNT],
     y_band: (f64, f64),
@@ -168,26 +211,15 @@ fn fit_pairs(
         b >= -1e-12
     };
     let mut ok = true;
-    // the two diagonal pairs (an X has two rotors of each spin)
-    let (mut pa, mut pb) = ([0usize; 2], [0usize; 2]);
-    let (mut na, mut nb) = (0, 0);
-    for (i, &s) in sigma.iter().enumerate() {
-        if s > 0.0 && na < 2 {
-            pa[na] = i;
-            na += 1;
-        } else if s < 0.0 && nb < 2 {
-            pb[nb] = i;
-            nb += 1;
-        }
-    }
-    if na != 2 || nb != 2 {
-        return None;
-    }
-    // u ≥ lo_i − λ rp_i − σ_i y and u ≤ hi_j − λ rp_j − σ_j y for every i, j
+    // u ≥ lo_i − λ rp_i − σ_i y and u ≤ hi_j − λ rp_j − σ_j y for every i, j; the
+    // differences are kept for the quadruples below
+    let mut diff = [[0.0; ROTOR_COUNT]; ROTOR_COUNT];
+    let mut room = diff;
     for i in 0..ROTOR_COUNT {
         for j in 0..ROTOR_COUNT {
             let a = rp[j] - rp[i];
             let b = hi[j] - lo[i];
+            (diff[i][j], room[i][j]) = (a, b);
             ok &= match (sigma[i] > 0.0, sigma[j] > 0.0) {
                 (si, sj) if si == sj => bound(a, b),
                 // 2y ≥ λa − b, with y ≤ y_max
@@ -203,10 +235,7 @@ fn fit_pairs(
         for &j in &pb {
             for &k in &pb {
                 for &l in &pa {
-                    ok &= bound(
-                        (rp[j] - rp[i]) + (rp[l] - rp[k]),
-                        (hi[j] - lo[i]) + (hi[l] - lo[k]),
-                    );
+                    ok &= bound(diff[i][j] + diff[k][l], room[i][j] + room[k][l]);
                 }
             }
         }
