@@ -60,6 +60,15 @@ fn parse_speed(s: &str) -> Result<f64, String> {
     }
 }
 
+/// The start-up table's warning when the sockets are reachable from beyond this machine.
+fn bind_warning(bind: IpAddr) -> Option<String> {
+    (!bind.is_loopback()).then(|| {
+        format!(
+            "warning: --bind {bind} is not loopback: anyone who can reach this address can command the vehicles\n"
+        )
+    })
+}
+
 /// Prints the start-up table: ports and connection strings of every vehicle.
 fn table(plan: &PortPlan, args: &SitlArgs) -> String {
     let mut s = String::new();
@@ -72,6 +81,9 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
             "as fast as possible".to_string()
         }
     );
+    if let Some(w) = bind_warning(args.bind) {
+        s += &w;
+    }
     if plan.moved {
         s += "note: more than 40 vehicles: the bound ports moved above the push targets (PX4's layout would collide)\n";
     }
@@ -292,7 +304,21 @@ async fn wait_for_signal() {
 
 #[cfg(test)]
 mod speed_tests {
-    use super::parse_speed;
+    use super::{bind_warning, parse_speed};
+
+    #[test]
+    fn only_a_loopback_bind_starts_without_a_warning() {
+        for quiet in ["127.0.0.1", "127.0.0.2", "::1"] {
+            assert_eq!(bind_warning(quiet.parse().unwrap()), None, "{quiet}");
+        }
+        for loud in ["0.0.0.0", "192.168.1.10", "::"] {
+            let w = bind_warning(loud.parse().unwrap()).unwrap_or_default();
+            assert!(
+                w.starts_with("warning: --bind") && w.contains(loud),
+                "{loud}: {w}"
+            );
+        }
+    }
 
     #[test]
     fn speed_is_a_positive_factor_or_max() {
