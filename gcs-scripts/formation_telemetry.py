@@ -1,0 +1,58 @@
+"""Formation geometry from MAVLink telemetry, for the formation scripts and their tests.
+
+Positions are north, east, down metres from a reference latitude/longitude on WGS-84 radii
+of curvature, as the vehicles compute them; separations are the distances between those.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Dict, Iterable, List, Sequence, Tuple
+
+# WGS-84
+A = 6378137.0
+E2 = 6.69437999014e-3
+LEADER_SYSTEM, LEADER_COMPONENT = 250, 191
+# The formation leader's commands (docs/formation-leader.md): MAV_CMD_USER_1..5
+ENGAGE, DISENGAGE, REASSIGN_LEADER, ADD_VEHICLE, REMOVE_VEHICLE = range(31010, 31015)
+
+Ned = Tuple[float, float, float]
+
+
+def ned(lat0: float, lon0: float, lat_deg: float, lon_deg: float, alt_m: float) -> Ned:
+    """(lat, lon, alt) as north, east, down metres from (lat0, lon0) at altitude 0."""
+    phi = math.radians(lat0)
+    s = 1.0 - E2 * math.sin(phi) ** 2
+    rn = A / math.sqrt(s)
+    rm = A * (1.0 - E2) / s ** 1.5
+    return (math.radians(lat_deg - lat0) * rm,
+            math.radians(lon_deg - lon0) * rn * math.cos(phi),
+            -alt_m)
+
+
+def ned_of_global(lat0: float, lon0: float, m) -> Ned:
+    """A GLOBAL_POSITION_INT as NED metres from (lat0, lon0)."""
+    return ned(lat0, lon0, m.lat * 1e-7, m.lon * 1e-7, m.alt * 1e-3)
+
+
+def pairs(ids: Iterable[int]) -> List[Tuple[int, int]]:
+    """Every pair of the ids, in order."""
+    return list(itertools.combinations(sorted(ids), 2))
+
+
+def separations(fixes: Dict[int, Ned]) -> Dict[Tuple[int, int], float]:
+    """Distance of every pair of `fixes` (sysid -> NED)."""
+    return {(a, b): math.dist(fixes[a], fixes[b]) for a, b in pairs(fixes)}
+
+
+def rms(errors: Sequence[float]) -> float:
+    """Root mean square of `errors` (0 for none)."""
+    return math.sqrt(sum(e * e for e in errors) / len(errors)) if errors else 0.0
+
+
+def leader_command(conn, command: int, param1: float = 0.0) -> None:
+    """COMMAND_LONG `command` to the formation leader over pymavlink connection `conn`."""
+    nan = float("nan")
+    conn.mav.command_long_send(LEADER_SYSTEM, LEADER_COMPONENT, command, 0,
+                               param1, nan, nan, nan, nan, nan, nan)
