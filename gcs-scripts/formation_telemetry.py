@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
+import time
 from typing import Dict, Iterable, List, Sequence, Tuple
 
 # WGS-84
@@ -56,3 +58,18 @@ def leader_command(conn, command: int, param1: float = 0.0) -> None:
     nan = float("nan")
     conn.mav.command_long_send(LEADER_SYSTEM, LEADER_COMPONENT, command, 0,
                                param1, nan, nan, nan, nan, nan, nan)
+
+
+T0 = re.compile(r"scenario time 0 = vehicle time ([0-9.]+) s")
+
+
+def scenario_zero(output: List[str], timeout: float) -> float:
+    """Vehicle time (s) of scenario time 0, from the lines `x4 sitl --scenario` printed."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for line in list(output):
+            m = T0.search(line)
+            if m:
+                return float(m[1])
+        time.sleep(0.05)
+    raise AssertionError("the leader never armed every vehicle:\n" + "\n".join(output))

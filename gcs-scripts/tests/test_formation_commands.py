@@ -11,7 +11,6 @@
 
 import math
 import pathlib
-import re
 import socket
 import sys
 import time
@@ -21,10 +20,9 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 from pymavlink import mavutil  # noqa: E402
 from formation_telemetry import (  # noqa: E402
     DISENGAGE, ENGAGE, LEADER_COMPONENT, LEADER_SYSTEM, REMOVE_VEHICLE, leader_command,
-    ned_of_global, separations)
+    ned_of_global, scenario_zero, separations)
 from x4sitl import sitl  # noqa: E402
 
-T0 = re.compile(r"scenario time 0 = vehicle time ([0-9.]+) s")
 REAL32 = mavutil.mavlink.MAV_PARAM_TYPE_REAL32
 # The chapter's sinusoid without wind, long enough to change the spacing at 7 s and watch
 # it for 8 s more (the built-in `formation` ends at 10 s).
@@ -116,17 +114,6 @@ def test_form_parameters_are_listed_set_and_refused_by_name():
             c.close()
 
 
-def _scenario_zero(swarm, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        for line in list(swarm.output):
-            m = T0.search(line)
-            if m:
-                return float(m[1])
-        time.sleep(0.05)
-    raise AssertionError("the leader never armed every vehicle:\n" + "\n".join(swarm.output))
-
-
 def test_form_d_from_3_to_4_m_in_flight_settles_within_5_s(tmp_path):
     path = tmp_path / "form-d.toml"
     path.write_text(SCENARIO)
@@ -134,7 +121,7 @@ def test_form_d_from_3_to_4_m_in_flight_settles_within_5_s(tmp_path):
         gcs = _connect(swarm.gcs_url, buffer=True)
         leader = _leader(swarm)
         try:
-            t0 = _scenario_zero(swarm, 15.0)
+            t0 = scenario_zero(swarm.output, 15.0)
             home = gcs.recv_match(type="HOME_POSITION", blocking=True, timeout=5.0)
             assert home is not None
             lat0, lon0 = home.latitude * 1e-7, home.longitude * 1e-7

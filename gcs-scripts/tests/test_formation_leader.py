@@ -11,7 +11,6 @@ its 18 nearest-neighbour pairs.
 import itertools
 import math
 import pathlib
-import re
 import socket
 import sys
 import time
@@ -21,13 +20,13 @@ import pytest
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from pymavlink import mavutil  # noqa: E402
+from formation_telemetry import scenario_zero  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 
 D = 3.0
 # WGS-84 radii of curvature at the tangent plane's origin latitude, as the vehicles use
 A = 6378137.0
 E2 = 6.69437999014e-3
-T0 = re.compile(r"scenario time 0 = vehicle time ([0-9.]+) s")
 
 
 def _ned(lat0, lon0, m):
@@ -48,17 +47,6 @@ def _home_ned(lat0, lon0, h):
     return _ned(lat0, lon0, G)
 
 
-def _scenario_zero(swarm, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        for line in list(swarm.output):
-            m = T0.search(line)
-            if m:
-                return float(m[1])
-        time.sleep(0.05)
-    raise AssertionError("the leader never armed every vehicle:\n" + "\n".join(swarm.output))
-
-
 def _neighbours(homes, n):
     """Nearest-neighbour pairs of the lattice, from where the vehicles stand on the ground
     (below their slots): neighbours stand at most d apart horizontally, the next ring well
@@ -74,7 +62,7 @@ def test_formation_through_mavlink_keeps_its_separations(n, scenario):
         # ten vehicles' GCS streams outrun Python now and then: room to queue them
         gcs.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
         try:
-            t0 = _scenario_zero(swarm, 15.0)
+            t0 = scenario_zero(swarm.output, 15.0)
             homes = {}
             while len(homes) < n:
                 m = gcs.recv_match(type="HOME_POSITION", blocking=True, timeout=5.0)
