@@ -5,7 +5,7 @@
 use super::frames::{command_ack, encode};
 use super::heartbeats::{HeartbeatGate, classify};
 use super::host::{Outgoing, ReplyTo, Request, VehicleLink};
-use super::inbound::{Decoded, Inbound, ReplyKind, addressed_to, decode_datagram, translate};
+use super::inbound::{Decoded, Inbound, ReplyKind, addressed_to, decode_datagram_with, translate};
 use super::outbound::AUTOPILOT_COMPONENT;
 use super::peers::PeerTable;
 use super::rates::{LinkKind, Streams};
@@ -33,6 +33,8 @@ pub struct EndpointConfig {
     pub push: SocketAddr,
     /// Geodetic origin.
     pub plane: TangentPlane,
+    /// The swarm's MAVLink 2 signing (shared by every link; off without a key).
+    pub signing: Arc<super::signing::Signing>,
 }
 
 /// The state of one running link.
@@ -126,6 +128,7 @@ impl Endpoint {
     }
 
     pub(super) async fn raw_to(&mut self, f: &[u8], to: SocketAddr) {
+        let f = &self.seal(f)[..];
         if let Some(t) = self.tlog.as_mut() {
             t.write(f);
         }
@@ -135,6 +138,7 @@ impl Endpoint {
     /// Sends `msg` to every peer.
     pub(super) async fn broadcast(&mut self, msg: &MavMessage) {
         let f = self.frame(msg);
+        let f = self.seal(&f);
         if let Some(t) = self.tlog.as_mut() {
             t.write(&f);
         }
@@ -149,7 +153,11 @@ impl Endpoint {
             t.write(data);
         }
         let own = self.tel().system_id;
-        for f in decode_datagram(data, own) {
+        let signing = self.cfg.signing.clone();
+        let clock = super::signing::clock_now();
+        // with a key, unsigned or badly signed frames end here: no peer learned, no reply
+        let mut genuine = |whole: &[u8]| signing.verify(whole, clock);
+        for f in decode_datagram_with(data, own, &mut genuine) {
             self.peers.heard(from, f.system, Instant::now());
             match f.decoded {
                 Decoded::Message(msg) => self.message(*msg, from, f.system, f.component).await,
@@ -169,6 +177,10 @@ impl Endpoint {
 
     async fn message(&mut self, msg: MavMessage, from: SocketAddr, sys: u8, comp: u8) {
         if !addressed_to(&msg, self.tel().system_id) {
+            return;
+        }
+        if let MavMessage::SETUP_SIGNING(s) = &msg {
+            self.setup_signing(s, from).await;
             return;
         }
         if let MavMessage::HEARTBEAT(h) = &msg {

@@ -53,12 +53,30 @@ pub struct Frame {
 /// CRCs, truncated frames, garbage between frames, our own reflected telemetry and messages
 /// that fail to parse. Pure and socket-free, so the whole receive path can be fuzzed.
 pub fn decode_datagram(data: &[u8], own: u8) -> Vec<Frame> {
+    decode_datagram_with(data, own, &mut |_| true)
+}
+
+/// [`decode_datagram`] keeping only the frames `accept` passes, given each whole MAVLink 2
+/// frame as received (signature included; empty for MAVLink 1): the signature check runs
+/// before anything is read from a frame.
+pub fn decode_datagram_with(
+    data: &[u8],
+    own: u8,
+    accept: &mut dyn FnMut(&[u8]) -> bool,
+) -> Vec<Frame> {
     let mut out = Vec::new();
     let mut reader = MavlinkReader::new(data);
     for _ in 0..MAX_FRAMES_PER_DATAGRAM {
         let Ok(raw) = reader.read_any_raw_message::<MavMessage>() else {
             break;
         };
+        let whole: &[u8] = match &raw {
+            mavlink::MAVLinkMessageRaw::V2(r) => r.raw_bytes(),
+            mavlink::MAVLinkMessageRaw::V1(_) => &[],
+        };
+        if !accept(whole) {
+            continue;
+        }
         let (sys, comp) = (raw.system_id(), raw.component_id());
         let Ok(sys) = u8::try_from(sys) else { continue };
         if sys == own && comp == AUTOPILOT_COMPONENT {

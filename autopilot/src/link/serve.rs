@@ -4,9 +4,11 @@ use super::endpoint::{EndpointConfig, run};
 use super::host::VehicleLink;
 use super::ports::PortPlan;
 use super::rates::LinkKind;
+use super::signing::Signing;
 use super::tlog::Tlog;
 use crate::vehicle::TangentPlane;
 use std::path::PathBuf;
+use std::sync::Arc;
 use tokio::net::UdpSocket;
 use tokio::sync::watch;
 use tokio::task::JoinSet;
@@ -38,6 +40,21 @@ pub async fn serve(
     tlog_dir: Option<PathBuf>,
     shutdown: watch::Receiver<bool>,
 ) -> std::io::Result<()> {
+    let off = Arc::new(Signing::off());
+    serve_signed(plan, sockets, links, plane, tlog_dir, off, shutdown).await
+}
+
+/// [`serve`] with the swarm's MAVLink 2 signing; its timestamp is saved next to the key when
+/// every link has stopped.
+pub async fn serve_signed(
+    plan: &PortPlan,
+    sockets: Vec<VehicleSockets>,
+    links: Vec<VehicleLink>,
+    plane: TangentPlane,
+    tlog_dir: Option<PathBuf>,
+    signing: Arc<Signing>,
+    shutdown: watch::Receiver<bool>,
+) -> std::io::Result<()> {
     let mut tasks = JoinSet::new();
     for ((v, (api, gcs)), link) in plan.vehicles.iter().zip(sockets).zip(links) {
         let tlog = match &tlog_dir {
@@ -56,6 +73,7 @@ pub async fn serve(
             kind,
             push,
             plane,
+            signing: signing.clone(),
         };
         tasks.spawn(run(
             cfg(LinkKind::Api, v.api_push),
@@ -73,5 +91,5 @@ pub async fn serve(
         ));
     }
     while tasks.join_next().await.is_some() {}
-    Ok(())
+    signing.save()
 }

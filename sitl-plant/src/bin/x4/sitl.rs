@@ -7,7 +7,8 @@ use autopilot::formation::FormationGeometry;
 use autopilot::link::host::bus;
 use autopilot::link::leader::{LEADER_PORT, LeaderConfig, ScenarioFlight, bind_leader, fly};
 use autopilot::link::ports::PortPlan;
-use autopilot::link::serve::{bind, serve};
+use autopilot::link::serve::{bind, serve_signed};
+use autopilot::link::signing::{Signing, clock_now, load_key};
 use autopilot::vehicle::TangentPlane;
 use sitl_plant::harness::Scenario;
 use sitl_plant::harness::builtin;
@@ -39,6 +40,11 @@ pub struct SitlArgs {
     /// Write a telemetry log (.tlog, readable by mavlogdump.py) per vehicle into this folder.
     #[arg(long)]
     tlog: Option<PathBuf>,
+    /// MAVLink 2 signing: the swarm's 32-byte secret key as 64 hex digits (e.g. `openssl rand
+    /// -hex 32 > swarm.key`). Unsigned or wrongly signed messages are then dropped, every
+    /// message sent is signed, and the timestamp is kept in FILE.timestamp across restarts.
+    #[arg(long, value_name = "FILE")]
+    signing_key: Option<PathBuf>,
     /// Seed of sensor noise and turbulence.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -84,6 +90,12 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
     if let Some(w) = bind_warning(args.bind) {
         s += &w;
     }
+    if let Some(k) = &args.signing_key {
+        s += &format!(
+            "signing: MAVLink 2, key {} (unsigned messages dropped)\n",
+            k.display()
+        );
+    }
     if plan.moved {
         s += "note: more than 40 vehicles: the bound ports moved above the push targets (PX4's layout would collide)\n";
     }
@@ -128,6 +140,13 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         IpAddr::V4(Ipv4Addr::LOCALHOST)
     } else {
         args.bind
+    };
+    let signing = match &args.signing_key {
+        Some(path) => {
+            let key = load_key(path).map_err(|e| CliError::usage(anyhow::anyhow!(e)))?;
+            Arc::new(Signing::with_key(&key, clock_now()))
+        }
+        None => Arc::new(Signing::off()),
     };
     let plan = PortPlan::new(
         args.vehicles as usize,
@@ -187,7 +206,7 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         let server = tokio::spawn({
             let plan = plan.clone();
             let rx = rx.clone();
-            async move { serve(&plan, sockets, links, plane, args.tlog, rx).await }
+            async move { serve_signed(&plan, sockets, links, plane, args.tlog, signing, rx).await }
         });
         {
             let cfg = leader_config(&plan, flight, plane, speed, leader_at);

@@ -1,0 +1,53 @@
+//! The endpoint's side of signing ([`super::signing`]): every frame it sends is sealed
+//! here, every frame it reads was verified in [`super::inbound::decode_datagram_with`],
+//! and SETUP_SIGNING is honoured only from loopback while the vehicle is disarmed.
+
+use super::endpoint::Endpoint;
+use super::rates::LinkKind;
+use super::signing::clock_now;
+use crate::vehicle::Severity;
+use mavlink::Message;
+use mavlink::dialects::common::{MavMessage, SETUP_SIGNING_DATA};
+use std::net::SocketAddr;
+
+impl Endpoint {
+    /// `f` signed with the swarm key (unchanged without one).
+    pub(super) fn seal(&self, f: &[u8]) -> Vec<u8> {
+        if !self.cfg.signing.active() {
+            return f.to_vec();
+        }
+        let id = match f.get(7..10) {
+            Some([a, b, c]) => u32::from_le_bytes([*a, *b, *c, 0]),
+            _ => return f.to_vec(),
+        };
+        let link = match self.cfg.kind {
+            LinkKind::Api => 0,
+            LinkKind::Gcs => 1,
+        };
+        self.cfg
+            .signing
+            .sign(f, link, clock_now(), MavMessage::extra_crc(id))
+    }
+
+    /// SETUP_SIGNING from `from`: a new key for the swarm, or a refusal saying why.
+    pub(super) async fn setup_signing(&mut self, s: &SETUP_SIGNING_DATA, from: SocketAddr) {
+        let why = if !from.ip().is_loopback() {
+            Some("SETUP_SIGNING refused: only accepted from loopback")
+        } else if self.tel().armed {
+            Some("SETUP_SIGNING refused: disarm first")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            self.text_to(Severity::Error, why, from).await;
+            return;
+        }
+        self.cfg.signing.set_key(s.secret_key, s.initial_timestamp);
+        let what = if self.cfg.signing.active() {
+            "Signing key set by SETUP_SIGNING"
+        } else {
+            "Signing off (SETUP_SIGNING with an empty key)"
+        };
+        self.text_to(Severity::Info, what, from).await;
+    }
+}
