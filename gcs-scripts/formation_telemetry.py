@@ -73,3 +73,34 @@ def scenario_zero(output: List[str], timeout: float) -> float:
                 return float(m[1])
         time.sleep(0.05)
     raise AssertionError("the leader never armed every vehicle:\n" + "\n".join(output))
+
+
+def wait_for_slots(gcs, ids: Sequence[int], spacing: float, timeout: float,
+                   within: float = 0.1, hold_s: float = 2.0) -> List[float]:
+    """Reads GLOBAL_POSITION_INT from pymavlink connection `gcs` until every pair of the
+    vehicles `ids`, all above 1.5 m, is within `within` of `spacing` and then `hold_s` more
+    seconds have passed; returns the worst separation error of every sample (the last ones
+    are the settled formation). Raises AssertionError if that never happens."""
+    home = gcs.recv_match(type="HOME_POSITION", blocking=True, timeout=5.0)
+    assert home is not None, "no HOME_POSITION"
+    lat0, lon0 = home.latitude * 1e-7, home.longitude * 1e-7
+    by_time: Dict[int, Dict[int, Ned]] = {}
+    alt: Dict[int, float] = {}
+    worst: List[float] = []
+    settled_at = None
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        m = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=1.0)
+        if m is None or m.get_srcSystem() not in ids:
+            continue
+        alt[m.get_srcSystem()] = m.relative_alt * 1e-3
+        fixes = by_time.setdefault(m.time_boot_ms, {})
+        fixes[m.get_srcSystem()] = ned_of_global(lat0, lon0, m)
+        if len(fixes) == len(ids) and len(alt) == len(ids) and min(alt.values()) > 1.5:
+            e = max(abs(d - spacing) for d in separations(fixes).values())
+            worst.append(e)
+            if e <= within and settled_at is None:
+                settled_at = time.monotonic()
+            if settled_at is not None and time.monotonic() > settled_at + hold_s:
+                return worst
+    raise AssertionError(f"the followers never took their slots; last errors {worst[-5:]}")

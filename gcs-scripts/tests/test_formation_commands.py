@@ -20,7 +20,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 from pymavlink import mavutil  # noqa: E402
 from formation_telemetry import (  # noqa: E402
     DISENGAGE, ENGAGE, LEADER_COMPONENT, LEADER_SYSTEM, REMOVE_VEHICLE, leader_command,
-    ned_of_global, scenario_zero, separations)
+    ned_of_global, scenario_zero, separations, wait_for_slots)
 from x4sitl import sitl  # noqa: E402
 
 REAL32 = mavutil.mavlink.MAV_PARAM_TYPE_REAL32
@@ -183,26 +183,7 @@ def test_engage_from_the_ground_then_remove_and_disengage():
             leader_command(leader, ENGAGE)
             result, _ = _ack(leader, ENGAGE)
             assert result == mavutil.mavlink.MAV_RESULT_ACCEPTED
-            home = gcs.recv_match(type="HOME_POSITION", blocking=True, timeout=5.0)
-            lat0, lon0 = home.latitude * 1e-7, home.longitude * 1e-7
-            by_time, worst, alt = {}, [], {}
-            deadline = time.monotonic() + 40.0
-            settled_at = None
-            while time.monotonic() < deadline:
-                m = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=1.0)
-                if m is None or not 1 <= m.get_srcSystem() <= 3:
-                    continue
-                alt[m.get_srcSystem()] = m.relative_alt * 1e-3
-                fixes = by_time.setdefault(m.time_boot_ms, {})
-                fixes[m.get_srcSystem()] = ned_of_global(lat0, lon0, m)
-                if len(fixes) == 3 and min(alt.values()) > 1.5:
-                    e = max(abs(d - 3.0) for d in separations(fixes).values())
-                    worst.append(e)
-                    if e <= 0.1 and settled_at is None:
-                        settled_at = time.monotonic()
-                    if settled_at is not None and time.monotonic() > settled_at + 2.0:
-                        break
-            assert settled_at is not None, f"the followers never took their slots: {worst[-5:]}"
+            worst = wait_for_slots(gcs, [1, 2, 3], 3.0, 40.0)
             tail = worst[-20:]
             print(f"engaged from the ground: every separation within {max(tail):.3f} m of 3 m over the last {len(tail)} samples")
             assert max(tail) <= 0.2

@@ -97,6 +97,8 @@ pub struct LeaderConfig {
     pub geometry: FormationGeometry,
     /// A flight to start with; `None`: idle until a ground station engages.
     pub scenario: Option<ScenarioFlight>,
+    /// Without a scenario: engage at once, as if a ground station had asked.
+    pub engage: bool,
 }
 
 /// Why the leader could not fly.

@@ -149,7 +149,8 @@ impl<R: FnMut(String)> Leader<R> {
             min_separation,
             enabled: scenario.is_some(),
         };
-        Leader {
+        let engage = cfg.engage && scenario.is_none();
+        let mut leader = Leader {
             phase: if scenario.is_some() {
                 Phase::Setup
             } else {
@@ -174,7 +175,11 @@ impl<R: FnMut(String)> Leader<R> {
             gcs: Vec::new(),
             text_id: 0,
             report,
+        };
+        if engage {
+            leader.engage();
         }
+        leader
     }
 
     /// Index of the vehicle with system id `sys`.
@@ -244,6 +249,9 @@ impl<R: FnMut(String)> Leader<R> {
                 && let Some(s) = self.cfg.system_ids.get_mut(i)
             {
                 *s = sys;
+                if i == 0 && self.params.leader == 0 {
+                    self.params.leader = sys;
+                }
                 (self.report)(format!(
                     "formation leader: {} is system {sys}",
                     self.cfg

@@ -208,6 +208,10 @@ impl<R: FnMut(String)> Leader<R> {
                     if self.members.get(i) != Some(&true) {
                         continue;
                     }
+                    if self.cfg.system_ids.get(i) == Some(&0) {
+                        all = false; // not heard from yet
+                        continue;
+                    }
                     match self.launch_step(i) {
                         Some(up) => all &= up,
                         None => {

@@ -51,7 +51,7 @@ struct Candidate {
 }
 
 /// Names of the searched parameters, in the order of [`fields`].
-const NAMES: [&str; 30] = [
+const NAMES: [&str; 32] = [
     "t.omega_xy",
     "t.omega_z",
     "t.rho",
@@ -82,9 +82,11 @@ const NAMES: [&str; 30] = [
     "r.eta_time_constant",
     "f.placement_blend",
     "f.anti_collision_blend",
+    "r.ff",
+    "r.ff_tau",
 ];
 
-fn fields(c: &mut Candidate) -> [&mut f64; 30] {
+fn fields(c: &mut Candidate) -> [&mut f64; 32] {
     let t = &mut c.tuning;
     let tr = &mut t.translation;
     let ar = &mut t.attitude_reference;
@@ -123,6 +125,8 @@ fn fields(c: &mut Candidate) -> [&mut f64; 30] {
         &mut r.effectiveness_time_constant,
         b1,
         b2,
+        &mut r.speed_feed_forward,
+        &mut r.speed_feed_forward_tau,
     ]
 }
 
@@ -382,6 +386,19 @@ fn main() {
             dryden: num(3).map(|s| s as u64),
         };
         paper::trace(&rc, &base, num(4).unwrap_or(1.0) as usize);
+        return;
+    }
+    if argv.first().map(String::as_str) == Some("robust3") {
+        for hover in [true, false] {
+            for (m, i) in [(0.8, 0.8), (0.8, 1.2), (1.2, 0.8), (1.2, 1.2), (1.0, 1.0), (0.8, 1.0)] {
+                let r = robustness(&fly(ControllerKind::Smdo, &base.tuning, &robust_case(hover, m, [i; 3], None)));
+                println!("hover {hover} m {m} i {i}: rms {:.3} tilt {:.1} tumbled {} ground {}", r.rms, r.max_tilt.to_degrees(), r.tumbled, r.ground_contact);
+            }
+            for seed in 0..3 {
+                let r = robustness(&fly(ControllerKind::Smdo, &base.tuning, &robust_case(hover, 1.0, [1.0; 3], Some(seed))));
+                println!("hover {hover} dryden {seed}: rms {:.3} tilt {:.1} tumbled {} ground {}", r.rms, r.max_tilt.to_degrees(), r.tumbled, r.ground_contact);
+            }
+        }
         return;
     }
     if argv.first().map(String::as_str) == Some("probe") {

@@ -9,6 +9,7 @@ macro_rules! say {
 }
 
 mod batch;
+mod formation;
 mod sim;
 mod sitl;
 
@@ -33,6 +34,8 @@ enum Command {
     Sim(sim::SimArgs),
     /// Run the swarm behind PX4-compatible MAVLink endpoints, paced at K × real time, until Ctrl-C.
     Sitl(sitl::SitlArgs),
+    /// The formation leader alone, against PX4-compatible vehicles running elsewhere (their GCS ports), until Ctrl-C.
+    Formation(formation::FormationArgs),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sim(args) => sim::main(args),
         Command::Sitl(args) => sitl::main(args),
+        Command::Formation(args) => formation::main(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -290,6 +290,7 @@ fn leader_config(
         speed: if speed.is_finite() { speed } else { 1.0 },
         rate_hz: 100.0,
         geometry: FormationGeometry::default(),
+        engage: false,
         scenario: f.map(|f| ScenarioFlight {
             formation: f.formation,
             setup: f.setup,

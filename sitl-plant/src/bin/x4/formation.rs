@@ -1,0 +1,148 @@
+//! `x4 formation --connect URL...`: the formation leader alone, against vehicles that run
+//! elsewhere (a running `x4 sitl`, PX4 SITL or any PX4-compatible autopilot), reached on
+//! their GCS ports as a ground station would, until Ctrl-C.
+
+use crate::CliError;
+use anyhow::Context;
+use autopilot::formation::FormationGeometry;
+use autopilot::link::leader::{LEADER_PORT, LeaderConfig, bind_leader, fly};
+use autopilot::vehicle::TangentPlane;
+use std::io::Write;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
+
+/// Arguments of `x4 formation`.
+#[derive(clap::Args, Debug)]
+pub struct FormationArgs {
+    /// Each vehicle's GCS port (PX4's 18570+i): `udpout:HOST:PORT`, `udp://HOST:PORT` or
+    /// `HOST:PORT`. The first is the leader vehicle; system ids come from their heartbeats.
+    #[arg(long, num_args = 1.., required = true)]
+    connect: Vec<String>,
+    /// The leader's own UDP port, where ground stations reach it (0: any free port).
+    #[arg(long, default_value_t = LEADER_PORT)]
+    port: u16,
+    /// Address the leader's socket binds to.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: IpAddr,
+    /// Where ground stations listen, for the leader's heartbeat and status texts.
+    #[arg(long, default_value = "127.0.0.1:14550")]
+    gcs: SocketAddr,
+    /// Simulated seconds per real second of the vehicles (1 for real ones).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Spacing d, m (FORM_D).
+    #[arg(long, default_value_t = 3.0)]
+    spacing: f64,
+    /// Engage at once (otherwise wait for a ground station's engage command or FORM_ENABLE).
+    #[arg(long)]
+    engage: bool,
+}
+
+/// A vehicle's address from `udpout:HOST:PORT`, `udp://HOST:PORT` or `HOST:PORT`.
+fn parse_url(url: &str) -> Result<SocketAddr, String> {
+    let rest = ["udpout:", "udp://", "udpout://", "udp:"]
+        .iter()
+        .find_map(|p| url.strip_prefix(p))
+        .unwrap_or(url);
+    rest.to_socket_addrs()
+        .ok()
+        .and_then(|mut a| a.find(|a| a.is_ipv4()))
+        .ok_or_else(|| {
+            format!("--connect {url}: expected udpout:HOST:PORT, udp://HOST:PORT or HOST:PORT")
+        })
+}
+
+/// Runs the leader until Ctrl-C or SIGTERM.
+pub fn main(args: FormationArgs) -> Result<(), CliError> {
+    let vehicles = args
+        .connect
+        .iter()
+        .map(|u| parse_url(u))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CliError::usage(anyhow::anyhow!(e)))?;
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        return Err(CliError::usage(anyhow::anyhow!(
+            "--speed must be a positive number"
+        )));
+    }
+    let geometry = FormationGeometry {
+        spacing: args.spacing,
+        ..FormationGeometry::default()
+    };
+    geometry
+        .validate()
+        .map_err(|e| CliError::usage(anyhow::anyhow!("--spacing: {e}")))?;
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the network runtime")?;
+    let at = SocketAddr::new(args.bind, args.port);
+    let socket = rt.block_on(bind_leader(at)).map_err(CliError::usage)?;
+    let bound = socket.local_addr().unwrap_or(at);
+    let cfg = LeaderConfig {
+        system_ids: vec![0; vehicles.len()],
+        vehicles: vehicles.clone(),
+        gcs: Some(args.gcs),
+        bind: bound,
+        plane: TangentPlane::default(),
+        speed: args.speed,
+        rate_hz: 100.0,
+        geometry,
+        scenario: None,
+        engage: args.engage,
+    };
+    say!(
+        "x4 formation: leader sysid 250 compid 191, bound {bound}, heartbeats to {}; {} vehicles: {}",
+        args.gcs,
+        vehicles.len(),
+        vehicles
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    say!(
+        "  ground stations: pymavlink mavutil.mavlink_connection('udpout:{}', source_system=255)",
+        SocketAddr::new(
+            if bound.ip().is_unspecified() {
+                IpAddr::V4(Ipv4Addr::LOCALHOST)
+            } else {
+                bound.ip()
+            },
+            bound.port()
+        )
+    );
+    say!("ready: Ctrl-C to stop");
+    let _ = std::io::stdout().flush();
+    let (tx, rx) = tokio::sync::watch::channel(false);
+    rt.block_on(async move {
+        let leader = tokio::spawn(fly(cfg, socket, rx, |n| {
+            say!("{n}");
+            let _ = std::io::stdout().flush();
+        }));
+        let _ = tokio::signal::ctrl_c().await;
+        let _ = tx.send(true);
+        leader.await
+    })
+    .map_err(|e| anyhow::anyhow!("leader task failed: {e}"))?
+    .map_err(CliError::from)?;
+    say!("stopped");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_url;
+
+    #[test]
+    fn vehicle_urls_in_the_usual_spellings() {
+        for u in [
+            "udpout:127.0.0.1:18570",
+            "udp://127.0.0.1:18570",
+            "127.0.0.1:18570",
+        ] {
+            assert_eq!(parse_url(u).unwrap().port(), 18570, "{u}");
+        }
+        assert!(parse_url("serial:/dev/ttyUSB0").is_err());
+        assert!(parse_url("udpout:127.0.0.1").is_err());
+    }
+}
