@@ -10,7 +10,48 @@ use sitl_plant::harness::metrics::neighbour_pairs;
 use sitl_plant::harness::{BUILTIN, CpuClock, RowSink, RunOptions, Scenario, builtin, run};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::{Duration, Instant};
+
+/// The signal that asked the run to stop (0: none yet).
+static STOP_SIGNAL: AtomicI32 = AtomicI32::new(0);
+
+/// Catches SIGINT and SIGTERM on a thread of its own, so a run ends at the next step
+/// boundary with every CSV complete and flushed instead of dying mid-line; the process then
+/// exits 128 + the signal's number (130 for SIGINT, 143 for SIGTERM), as a shell expects.
+fn catch_signals() {
+    let _ = std::thread::Builder::new()
+        .name("x4-sim-signals".into())
+        .spawn(|| {
+            let Ok(rt) = tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+            else {
+                return;
+            };
+            rt.block_on(async {
+                #[cfg(unix)]
+                {
+                    use tokio::signal::unix::{SignalKind, signal};
+                    let (Ok(mut int), Ok(mut term)) = (
+                        signal(SignalKind::interrupt()),
+                        signal(SignalKind::terminate()),
+                    ) else {
+                        return;
+                    };
+                    let n = tokio::select! {
+                        _ = int.recv() => 2,
+                        _ = term.recv() => 15,
+                    };
+                    STOP_SIGNAL.store(n, Ordering::Relaxed);
+                }
+                #[cfg(not(unix))]
+                if tokio::signal::ctrl_c().await.is_ok() {
+                    STOP_SIGNAL.store(2, Ordering::Relaxed);
+                }
+            });
+        });
+}
 
 /// Arguments of `x4 sim`.
 #[derive(clap::Args, Debug)]
@@ -103,6 +144,13 @@ struct OutputSink {
 
 impl RowSink for OutputSink {
     fn row(&mut self, vehicle: usize, row: &Row) -> std::io::Result<()> {
+        // stop between steps (vehicle 0 comes first), so every CSV ends on the same step
+        if vehicle == 0 && STOP_SIGNAL.load(Ordering::Relaxed) != 0 {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::Interrupted,
+                "stopped by a signal",
+            ));
+        }
         self.csv[vehicle].write(row)?;
         if self.seen[vehicle].is_multiple_of(self.trace_every) {
             self.trace[vehicle].push(*row);
@@ -221,13 +269,24 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
         process: opts.threads > 1,
         origin: Instant::now(),
     };
-    let mut summary = run(&scenario, &opts, &mut sink, &clock)?;
+    catch_signals();
+    let result = run(&scenario, &opts, &mut sink, &clock);
     if let Some(b) = &sink.bar {
         b.finish_and_clear();
     }
     for log in sink.csv.drain(..) {
         log.finish().context("flushing the CSV logs")?;
     }
+    let signal = STOP_SIGNAL.load(Ordering::Relaxed);
+    if result.is_err() && signal != 0 {
+        let rows = sink.seen.first().copied().unwrap_or(0);
+        eprintln!(
+            "x4 sim: stopped by signal {signal} after {rows} logged steps; the CSVs in {} are complete and flushed (no summary or figures)",
+            out.display()
+        );
+        std::process::exit(128 + signal);
+    }
+    let mut summary = result?;
     if !args.no_figures {
         let dir = out.join("figures");
         std::fs::create_dir_all(&dir)?;
