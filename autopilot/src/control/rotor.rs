@@ -1,7 +1,8 @@
 //! Loop 3, rotor speed (chapter eqs. 70–79): desired rotor speeds → motor torques.
 //!
-//! Per rotor: ε = Ω_d − Ω, σ = k_p ε + k_i∫ε, ψ₀ = k_i ε (no Ω̇_d feed-forward: with the motor
-//! reaction it closes an algebraic yaw loop, recipe P1), u = Ω̇_cmd = (ψ₀ + v̂ + Kσ)/k_p. The
+//! Per rotor: ε = Ω_d − Ω, σ = k_p ε + k_i∫ε, ψ₀ = k_i ε, u = Ω̇_cmd = (ψ₀ + v̂ + Kσ)/k_p + f·Ω̇_d
+//! where Ω̇_d is fed forward (share f) only in the collective, roll and pitch modes: in the yaw
+//! mode, with the motor reaction, it closes an algebraic yaw loop (recipe P1). The
 //! observer runs on χ = −Ω with the acceleration the commanded torque explains, so v̂ is the lost
 //! rotor acceleration; from it the loop learns each rotor's effectiveness η (a torque loss shows as
 //! η < 1) by a least-squares fit of v̂ against the commanded torque passed through the observer's
@@ -43,6 +44,14 @@ pub struct RotorTuning {
     pub effectiveness_torque_min: f64,
     /// Lower a weak rotor's allocator speed bound to where η·τ_max balances its drag.
     pub effectiveness_speed_bound: bool,
+    /// Share (0–1) of the desired speeds' rate Ω̇_d fed forward, in the collective, roll and
+    /// pitch modes only: their spins cancel, so the rotors' acceleration adds no reaction yaw
+    /// torque. The yaw mode stays without it (recipe P1). 0 is the recipe's loop.
+    #[serde(default)]
+    pub speed_feed_forward: f64,
+    /// Time constant of the low-pass on Ω̇_d (finite difference of the allocator's output), s.
+    #[serde(default)]
+    pub speed_feed_forward_tau: f64,
 }
 
 /// State of the four rotor loops.
@@ -60,6 +69,12 @@ pub struct RotorLoop {
     fit: [[f64; 2]; ROTOR_COUNT],
     last_torque: [f64; ROTOR_COUNT],
     slew_limited: bool,
+    /// Desired speeds of the last tick (None before the first), for Ω̇_d.
+    last_omega_d: Option<[f64; ROTOR_COUNT]>,
+    /// Low-passed Ω̇_d with its yaw mode removed, rad/s².
+    omega_d_rate: [f64; ROTOR_COUNT],
+    /// Rotor spins (±1), whose pattern is the yaw mode.
+    spin: [f64; ROTOR_COUNT],
     /// The fit's two low-pass gains (v̂'s lag, the forgetting) for the last dt and tuning.
     #[serde(skip)]
     fit_gains: [Memo; 2],
@@ -77,7 +92,29 @@ impl RotorLoop {
             fit: [[0.0; 2]; ROTOR_COUNT],
             last_torque: [0.0; ROTOR_COUNT],
             slew_limited: false,
+            last_omega_d: None,
+            omega_d_rate: [0.0; ROTOR_COUNT],
+            spin: crate::hal::px4_quad_x(1.0, 0.0).map(|r| r.spin),
             fit_gains: [Memo::default(); 2],
+        }
+    }
+
+    /// Updates the feed-forward rate: Ω̇_d by finite difference, its yaw mode (the spin
+    /// pattern) removed, then low-passed.
+    fn update_feed_forward(&mut self, t: &RotorTuning, omega_d: &[f64; ROTOR_COUNT], dt: f64) {
+        let raw: [f64; ROTOR_COUNT] = match self.last_omega_d {
+            Some(last) => std::array::from_fn(|i| (omega_d[i] - last[i]) / dt),
+            None => [0.0; ROTOR_COUNT],
+        };
+        self.last_omega_d = Some(*omega_d);
+        let yaw = (0..ROTOR_COUNT).map(|i| raw[i] * self.spin[i]).sum::<f64>() / ROTOR_COUNT as f64;
+        let c = if t.speed_feed_forward_tau > 0.0 {
+            1.0 - (-dt / t.speed_feed_forward_tau).exp()
+        } else {
+            1.0
+        };
+        for ((rate, raw), spin) in self.omega_d_rate.iter_mut().zip(raw).zip(self.spin) {
+            *rate += c * (raw - yaw * spin - *rate);
         }
     }
 
@@ -126,12 +163,16 @@ impl RotorLoop {
         let mut u = [0.0; ROTOR_COUNT];
         let mut eps = [0.0; ROTOR_COUNT];
         let mut drag = [0.0; ROTOR_COUNT];
+        if t.speed_feed_forward > 0.0 {
+            self.update_feed_forward(t, omega_d, dt);
+        }
         for i in 0..ROTOR_COUNT {
             self.observer[i].observe(&t.observer, -omega[i], dt);
             self.learn(t, i, jz, dt);
             eps[i] = omega_d[i] - omega[i];
             let sigma = g.k_p * eps[i] + g.k_i * self.integral[i].value;
-            u[i] = (g.k_i * eps[i] + self.observer[i].v_hat() + g.k * sigma) / g.k_p;
+            u[i] = (g.k_i * eps[i] + self.observer[i].v_hat() + g.k * sigma) / g.k_p
+                + t.speed_feed_forward * self.omega_d_rate[i];
             drag[i] = model.steady_torque(omega[i]);
         }
         let eta = if t.learn_effectiveness {
@@ -216,6 +257,44 @@ mod tests {
     /// The recipe's round-2 rotor loop, the reference these tests were written against.
     pub(crate) fn tuning() -> RotorTuning {
         crate::control::Tuning::recipe_round2().rotor
+    }
+
+    /// Four rotors following a ramp of `pattern` × 100 rad/s² from hover for 0.2 s: the
+    /// worst lag |Ω_d − Ω| at the end, rad/s.
+    fn ramp_lag(feed_forward: f64, pattern: [f64; 4]) -> f64 {
+        let m = AirframeModel::x4();
+        let mut t = tuning();
+        t.speed_feed_forward = feed_forward;
+        t.speed_feed_forward_tau = 0.005;
+        let dt = 1e-3;
+        let w_h = m.hover_speed();
+        let mut w = [w_h; 4];
+        let mut l = RotorLoop::new(&t, &w);
+        let mut wd = [w_h; 4];
+        for _ in 0..200 {
+            for i in 0..4 {
+                wd[i] += pattern[i] * 100.0 * dt;
+            }
+            let tau = l.command(&t, &m, &wd, &w, dt);
+            for i in 0..4 {
+                w[i] += dt * (tau[i] - m.steady_torque(w[i])) / m.rotor_inertia;
+            }
+        }
+        (0..4).map(|i| (wd[i] - w[i]).abs()).fold(0.0, f64::max)
+    }
+
+    /// Ω̇_d fed forward removes most of the lag of a collective or roll ramp, and none of the
+    /// yaw mode's (whose rotor acceleration would kick the airframe in yaw, recipe P1).
+    #[test]
+    fn speed_feed_forward_follows_ramps_except_in_yaw() {
+        let collective = [1.0; 4];
+        let roll = [-1.0, 1.0, 1.0, -1.0];
+        let yaw = crate::hal::px4_quad_x(1.0, 0.0).map(|r| r.spin);
+        for pattern in [collective, roll] {
+            let (without, with) = (ramp_lag(0.0, pattern), ramp_lag(1.0, pattern));
+            assert!(with < 0.25 * without, "lag {with} vs {without} rad/s");
+        }
+        assert!((ramp_lag(1.0, yaw) - ramp_lag(0.0, yaw)).abs() < 1e-9);
     }
 
     /// A lone rotor (j_z Ω̇ = η τ − k_Q Ω² − c_v Ω) holds its speed through a 50 % torque loss,

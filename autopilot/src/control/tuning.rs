@@ -139,6 +139,8 @@ impl Tuning {
                 effectiveness_max: 1.2,
                 effectiveness_torque_min: 0.02,
                 effectiveness_speed_bound: true,
+                speed_feed_forward: 0.0,
+                speed_feed_forward_tau: 0.0,
             },
             pid: PidTuning::px4_defaults(),
         }

@@ -390,13 +390,40 @@ fn main() {
     }
     if argv.first().map(String::as_str) == Some("robust3") {
         for hover in [true, false] {
-            for (m, i) in [(0.8, 0.8), (0.8, 1.2), (1.2, 0.8), (1.2, 1.2), (1.0, 1.0), (0.8, 1.0)] {
-                let r = robustness(&fly(ControllerKind::Smdo, &base.tuning, &robust_case(hover, m, [i; 3], None)));
-                println!("hover {hover} m {m} i {i}: rms {:.3} tilt {:.1} tumbled {} ground {}", r.rms, r.max_tilt.to_degrees(), r.tumbled, r.ground_contact);
+            for (m, i) in [
+                (0.8, 0.8),
+                (0.8, 1.2),
+                (1.2, 0.8),
+                (1.2, 1.2),
+                (1.0, 1.0),
+                (0.8, 1.0),
+            ] {
+                let r = robustness(&fly(
+                    ControllerKind::Smdo,
+                    &base.tuning,
+                    &robust_case(hover, m, [i; 3], None),
+                ));
+                println!(
+                    "hover {hover} m {m} i {i}: rms {:.3} tilt {:.1} tumbled {} ground {}",
+                    r.rms,
+                    r.max_tilt.to_degrees(),
+                    r.tumbled,
+                    r.ground_contact
+                );
             }
             for seed in 0..3 {
-                let r = robustness(&fly(ControllerKind::Smdo, &base.tuning, &robust_case(hover, 1.0, [1.0; 3], Some(seed))));
-                println!("hover {hover} dryden {seed}: rms {:.3} tilt {:.1} tumbled {} ground {}", r.rms, r.max_tilt.to_degrees(), r.tumbled, r.ground_contact);
+                let r = robustness(&fly(
+                    ControllerKind::Smdo,
+                    &base.tuning,
+                    &robust_case(hover, 1.0, [1.0; 3], Some(seed)),
+                ));
+                println!(
+                    "hover {hover} dryden {seed}: rms {:.3} tilt {:.1} tumbled {} ground {}",
+                    r.rms,
+                    r.max_tilt.to_degrees(),
+                    r.tumbled,
+                    r.ground_contact
+                );
             }
         }
         return;
