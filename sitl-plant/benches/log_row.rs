@@ -1,11 +1,13 @@
 //! Writing one vehicle's log row (47 numbers, shortest round-trip) to its CSV file: with
 //! every step of a large swarm logged, this is the output cost per vehicle-step.
 //!
-//! `cargo bench -p sitl-plant --bench log_row`. Rows are written to `/dev/null` through
-//! the real `CsvLog`, so formatting and buffering are timed, not the disk.
+//! `cargo bench -p sitl-plant --bench log_row`. `row_text` is the formatting alone (the
+//! writer thread's work per row); `csv_row` goes through the real `CsvLog` to `/dev/null`,
+//! so it times the whole pipeline at the rate the writer sustains (rows are handed over
+//! faster than they can be formatted, so the logging thread waits or formats too).
 
 use divan::{Bencher, black_box};
-use sitl_plant::harness::log::{COLUMNS, CsvLog, Row};
+use sitl_plant::harness::log::{COLUMNS, CsvLog, Row, RowText};
 
 fn main() {
     divan::main();
@@ -32,5 +34,19 @@ fn csv_row(bencher: Bencher) {
         log.write(black_box(&rows[k % rows.len()]))
             .expect("writing to /dev/null");
         k += 1;
+    });
+}
+
+/// One row formatted into a reused line buffer (`RowText::append`).
+#[divan::bench]
+fn row_text(bencher: Bencher) {
+    let rows: Vec<Row> = (0..1000).map(flight_row).collect();
+    let (mut text, mut line) = (RowText::default(), Vec::with_capacity(1 << 12));
+    let mut k = 0;
+    bencher.bench_local(move || {
+        line.clear();
+        text.append(&mut line, black_box(&rows[k % rows.len()]));
+        k += 1;
+        line.len()
     });
 }

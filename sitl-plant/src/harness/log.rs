@@ -1,8 +1,13 @@
 //! Per-vehicle step logs: the CSV contract of DESIGN.md §3 and an in-memory copy for figures.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
+use std::sync::Arc;
+pub use writer::RowText;
+use writer::{BATCH, Target, Writer};
+
+mod writer;
 
 /// Column names, in file order. The first 25 are the contract of DESIGN.md §3 (world NED);
 /// the rest are the controller's own view: commanded torques, the shaped reference it
@@ -88,52 +93,75 @@ const fn str_eq(a: &str, b: &str) -> bool {
     true
 }
 
-/// A buffered CSV file of rows, numbers written with shortest round-trip precision.
+/// A CSV file of rows, numbers written with shortest round-trip precision.
 ///
-/// Rows are formatted straight into one reused line buffer and written to a 256 KiB
-/// buffer: numbers never need CSV quoting, so going through a general CSV writer (which
-/// scans every field for quotes) only costs time, and with every step of a swarm logged
-/// this is the run's largest cost after the simulation itself.
+/// Rows are only copied here; a writer thread shared by every log formats them (Żmij,
+/// printed as `ryu` prints) and writes them in batches of [`writer::BATCH`] rows. With every
+/// step of a swarm logged, text is the run's largest cost after the simulation itself
+/// (≈ 820 bytes a row), and on its own thread it no longer holds the stepping back. A
+/// write error is reported by a later [`CsvLog::write`] or by [`CsvLog::finish`].
 pub struct CsvLog {
-    out: BufWriter<File>,
-    line: Vec<u8>,
-    buf: ryu::Buffer,
+    target: Arc<Target>,
+    writer: &'static Writer,
+    batch: Vec<Row>,
+    /// For the batches this thread formats itself when the writer is behind.
+    text: RowText,
+    finished: bool,
 }
 
 impl CsvLog {
     /// Creates `path` and writes the header.
     pub fn create(path: &Path) -> std::io::Result<Self> {
-        let mut out = BufWriter::with_capacity(1 << 18, File::create(path)?);
-        out.write_all(COLUMNS.join(",").as_bytes())?;
-        out.write_all(b"\n")?;
+        let mut file = File::create(path)?;
+        file.write_all(format!("{}\n", COLUMNS.join(",")).as_bytes())?;
         Ok(CsvLog {
-            out,
-            line: Vec::with_capacity(COLUMNS.len() * 24),
-            buf: ryu::Buffer::new(),
+            target: Target::new(file),
+            writer: Writer::get()?,
+            batch: Vec::with_capacity(BATCH),
+            text: RowText::default(),
+            finished: false,
         })
     }
 
     /// Appends one row.
     pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
-        self.line.clear();
-        for (i, &x) in row.iter().enumerate() {
-            if i > 0 {
-                self.line.push(b',');
-            }
-            let s = if x.is_finite() {
-                self.buf.format_finite(x)
-            } else {
-                "NaN"
-            };
-            self.line.extend_from_slice(s.as_bytes());
+        self.batch.push(*row);
+        if self.batch.len() == BATCH {
+            self.hand_over()?;
         }
-        self.line.push(b'\n');
-        self.out.write_all(&self.line)
+        Ok(())
     }
 
-    /// Flushes everything to disk.
+    fn hand_over(&mut self) -> std::io::Result<()> {
+        if let Some(e) = self.target.take_error() {
+            return Err(e);
+        }
+        let rows = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        self.writer.send(&self.target, rows, &mut self.text)
+    }
+
+    /// Writes everything handed over so far and reports the first error writing the file.
     pub fn finish(mut self) -> std::io::Result<()> {
-        self.out.flush()
+        self.finished = true;
+        self.close()
+    }
+
+    fn close(&mut self) -> std::io::Result<()> {
+        if !self.batch.is_empty() {
+            self.hand_over()?;
+        }
+        self.writer.flush(&self.target)?;
+        self.target.take_error().map_or(Ok(()), Err)
+    }
+}
+
+impl Drop for CsvLog {
+    /// Like a `BufWriter`, a log dropped without [`CsvLog::finish`] is still written out
+    /// (errors then go unreported).
+    fn drop(&mut self) {
+        if !self.finished {
+            let _ = self.close();
+        }
     }
 }
 
@@ -146,6 +174,72 @@ mod tests {
         let head = "t,x,y,z,vx,vy,vz,qw,qx,qy,qz,p,q,r,w1,w2,w3,w4,tau1,tau2,tau3,tau4,x_c,y_c,z_c";
         assert_eq!(COLUMNS[..25].join(","), head);
         assert_eq!(col("z_c"), 24);
+    }
+
+    /// The text of a number is what `ryu` prints (the CSV contract since the first logs):
+    /// shortest round-trip digits, `1e16` and `1e-7` style exponents, `NaN` for non-finite.
+    #[test]
+    fn numbers_print_exactly_as_ryu_prints_them() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            0.001,
+            1e-7,
+            -1.5e-5,
+            1e15,
+            1e16,
+            -1.2345678901234568e17,
+            9.81,
+            896.8,
+            0.1 + 0.2,
+            5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+        ];
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            values.push(f64::from_bits(x));
+            values.push((x >> 11) as f64 / (1u64 << 53) as f64 * 10f64.powi((x % 40) as i32 - 20));
+        }
+        let (mut line, mut text, mut ryu) = (Vec::new(), RowText::default(), ryu::Buffer::new());
+        for chunk in values.chunks(COLUMNS.len()) {
+            let mut row = [f64::INFINITY; COLUMNS.len()];
+            row[..chunk.len()].copy_from_slice(chunk);
+            row[COLUMNS.len() - 1] = f64::NAN;
+            line.clear();
+            text.append(&mut line, &row);
+            let want: Vec<String> = row
+                .iter()
+                .map(|&v| match v.is_finite() {
+                    true => ryu.format_finite(v).to_owned(),
+                    false => "NaN".to_owned(),
+                })
+                .collect();
+            assert_eq!(std::str::from_utf8(&line).unwrap(), want.join(",") + "\n");
+        }
+    }
+
+    /// A log whose disk is full says so (at the latest when finished): the run then ends
+    /// with an error instead of leaving a short file behind silently.
+    #[test]
+    fn a_full_disk_is_reported() {
+        let full = Path::new("/dev/full");
+        if !full.exists() {
+            return;
+        }
+        let Ok(mut log) = CsvLog::create(full) else {
+            return; // the header already failed: reported at creation
+        };
+        let row = [1.0; COLUMNS.len()];
+        let mut failed = false;
+        for _ in 0..10 * BATCH {
+            failed |= log.write(&row).is_err();
+        }
+        assert!(failed || log.finish().is_err());
     }
 
     #[test]
