@@ -149,6 +149,9 @@ impl Endpoint {
     }
 
     async fn datagram(&mut self, data: &[u8], from: SocketAddr) {
+        if !self.peers.admit(from, Instant::now()) {
+            return;
+        }
         if let Some(t) = self.tlog.as_mut() {
             t.write(data);
         }

@@ -5,6 +5,10 @@
 //! call `sleep` every step); when it falls behind it does not sleep at all, and if it falls
 //! more than [`MAX_DEBT`] behind (a stall) it forgives the debt instead of sprinting to catch
 //! up. The achieved real-time factor is measured over windows of wall time.
+//!
+//! A step is *late* when it ends more than one step period (its simulated length over the
+//! speed) behind its wall-clock schedule: the lockstep promise is that every step is done
+//! within its own period, and the late count measures how often it was not.
 
 use std::time::{Duration, Instant};
 
@@ -19,6 +23,9 @@ pub struct Pacer {
     sim_origin: f64,
     window_start: (Instant, f64),
     slips: u64,
+    last_sim: f64,
+    steps: u64,
+    late: u64,
 }
 
 impl Pacer {
@@ -31,6 +38,9 @@ impl Pacer {
             sim_origin: sim,
             window_start: (now, sim),
             slips: 0,
+            last_sim: sim,
+            steps: 0,
+            late: 0,
         }
     }
 
@@ -42,6 +52,12 @@ impl Pacer {
         }
         let target = Duration::from_secs_f64(((sim - self.sim_origin) / self.speed).max(0.0));
         let elapsed = self.origin.elapsed();
+        let period = Duration::from_secs_f64(((sim - self.last_sim) / self.speed).max(0.0));
+        self.last_sim = sim;
+        self.steps += 1;
+        if elapsed > target + period {
+            self.late += 1;
+        }
         if target > elapsed {
             let ahead = target - elapsed;
             if ahead > Duration::from_millis(1) {
@@ -66,5 +82,10 @@ impl Pacer {
     /// How often the schedule was re-based because the simulation fell too far behind.
     pub fn slips(&self) -> u64 {
         self.slips
+    }
+
+    /// Steps paced so far, and how many of them ended more than a step period late.
+    pub fn late_steps(&self) -> (u64, u64) {
+        (self.steps, self.late)
     }
 }

@@ -189,11 +189,20 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         .name("sitl-physics".into())
         .spawn(move || {
             run_paced(world, host, speed, sim_stop, Duration::from_secs(5), |r| match r {
-                SitlReport::Rate { sim, rtf, target, slips } => {
-                    println!("sim t = {sim:.1} s, real-time factor {rtf:.2} (target {target}), {slips} slips");
+                SitlReport::Rate { sim, rtf, target, slips, late, .. } => {
+                    println!("sim t = {sim:.1} s, real-time factor {rtf:.2} (target {target}), {slips} slips, {late} late steps");
                     let _ = std::io::stdout().flush();
                 }
                 SitlReport::Note(n) => println!("{n}"),
+                SitlReport::Stopped(s) => println!(
+                    "physics: {} steps, {} late ({:.3} %), {} slips, {:.1} s simulated in {:.1} s",
+                    s.steps,
+                    s.late,
+                    100.0 * s.late_fraction(),
+                    s.slips,
+                    s.sim,
+                    s.wall
+                ),
             });
         })
         .context("starting the physics thread")?;
