@@ -38,6 +38,13 @@ def ned_of_global(lat0: float, lon0: float, m) -> Ned:
     return ned(lat0, lon0, m.lat * 1e-7, m.lon * 1e-7, m.alt * 1e-3)
 
 
+def instant(time_boot_ms: int) -> int:
+    """The 50 ms slot of a vehicle time: the vehicles step in lockstep and stream at 10 Hz
+    on the GCS link, but a loaded machine can publish one vehicle's sample a step or two
+    after another's; within a slot they are the same instant (2 mm apart at 2 m/s)."""
+    return (time_boot_ms + 25) // 50
+
+
 def pairs(ids: Iterable[int]) -> List[Tuple[int, int]]:
     """Every pair of the ids, in order."""
     return list(itertools.combinations(sorted(ids), 2))
@@ -94,7 +101,7 @@ def wait_for_slots(gcs, ids: Sequence[int], spacing: float, timeout: float,
         if m is None or m.get_srcSystem() not in ids:
             continue
         alt[m.get_srcSystem()] = m.relative_alt * 1e-3
-        fixes = by_time.setdefault(m.time_boot_ms, {})
+        fixes = by_time.setdefault(instant(m.time_boot_ms), {})
         fixes[m.get_srcSystem()] = ned_of_global(lat0, lon0, m)
         if len(fixes) == len(ids) and len(alt) == len(ids) and min(alt.values()) > 1.5:
             e = max(abs(d - spacing) for d in separations(fixes).values())

@@ -20,7 +20,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 from pymavlink import mavutil  # noqa: E402
 from formation_telemetry import (  # noqa: E402
     DISENGAGE, ENGAGE, LEADER_COMPONENT, LEADER_SYSTEM, REMOVE_VEHICLE, leader_command,
-    ned_of_global, scenario_zero, separations, wait_for_slots)
+    instant, ned_of_global, scenario_zero, separations, wait_for_slots)
 from x4sitl import sitl  # noqa: E402
 
 REAL32 = mavutil.mavlink.MAV_PARAM_TYPE_REAL32
@@ -138,7 +138,7 @@ def test_form_d_from_3_to_4_m_in_flight_settles_within_5_s(tmp_path):
                     t_change = t
                 if t_change is not None and t > t_change + 8.0:
                     break
-                fixes = by_time.setdefault(m.time_boot_ms, {})
+                fixes = by_time.setdefault(instant(m.time_boot_ms), {})
                 fixes[m.get_srcSystem()] = ned_of_global(lat0, lon0, m)
                 if len(fixes) == 3 and t >= 5.0:
                     samples.append((t, separations(fixes)))

@@ -20,7 +20,7 @@ import pytest
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from pymavlink import mavutil  # noqa: E402
-from formation_telemetry import scenario_zero  # noqa: E402
+from formation_telemetry import instant, scenario_zero  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 
 D = 3.0
@@ -72,7 +72,7 @@ def test_formation_through_mavlink_keeps_its_separations(n, scenario):
             lat0, lon0 = homes[1].latitude * 1e-7, homes[1].longitude * 1e-7
             pairs = _neighbours({k: _home_ned(lat0, lon0, h) for k, h in homes.items()}, n)
             assert len(pairs) == {3: 3, 10: 18}[n], pairs
-            by_time = {}  # time_boot_ms -> {sysid: NED}; the vehicles step in lockstep
+            by_time = {}  # 50 ms slot of time_boot_ms -> {sysid: NED}
             errors = []
             flight = []  # whether the sample is from 8-10 s (else 10-12 s)
             deadline = time.monotonic() + 30.0
@@ -88,7 +88,7 @@ def test_formation_through_mavlink_keeps_its_separations(n, scenario):
                     break
                 if t < 8.0:
                     continue
-                fixes = by_time.setdefault(m.time_boot_ms, {})
+                fixes = by_time.setdefault(instant(m.time_boot_ms), {})
                 fixes[sysid] = _ned(lat0, lon0, m)
                 if len(fixes) == n:
                     for a, b in pairs:

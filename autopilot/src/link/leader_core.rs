@@ -5,6 +5,8 @@
 use super::leader::{LeaderAction, LeaderConfig, ScenarioFlight};
 use super::leader_msgs::{Framer, command_long, heartbeat, local_fix, local_origin, param_set};
 use super::leader_params::FormParams;
+pub(super) use super::leader_requests::Purpose;
+use super::leader_requests::Requests;
 use crate::formation::{Formation, FormationGeometry, Reference, VehicleFix};
 use crate::vehicle::FlightMode;
 use mavlink::dialects::common::{self as mav, MavMessage};
@@ -20,10 +22,6 @@ const FIX_INTERVAL_US: f32 = 10_000.0;
 const MAX_EXTRAPOLATION: f64 = 0.1;
 /// Rate of EXTENDED_SYS_STATE the leader asks for, to see take-offs and spool-ups, µs.
 const STATE_INTERVAL_US: f32 = 50_000.0;
-/// A command not ACKed is resent after this long.
-const RESEND: Duration = Duration::from_millis(300);
-/// ... this many times at most.
-const MAX_TRIES: u32 = 20;
 /// A ground station silent this long is forgotten.
 const GCS_TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -46,30 +44,6 @@ impl Peer {
         self.landed == Some(mav::MavLandedState::MAV_LANDED_STATE_IN_AIR)
             && self.mode != Some(FlightMode::Takeoff)
     }
-}
-
-/// Why a command was sent, so its outcome is found again.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Purpose {
-    /// DO_SET_MODE.
-    Mode,
-    /// Arming.
-    Arm,
-    /// NAV_TAKEOFF.
-    Takeoff,
-    /// A scenario's timeline (fault injection).
-    Timeline,
-}
-
-#[derive(Debug, Clone)]
-pub(super) struct Pending {
-    vehicle: usize,
-    purpose: Purpose,
-    command: mav::MavCmd,
-    params: [f32; 7],
-    sent: Option<Instant>,
-    tries: u32,
-    result: Option<bool>,
 }
 
 /// Where the leader is.
@@ -101,7 +75,7 @@ pub(super) struct Leader<R> {
     /// Latest vehicle time seen (s) and when.
     pub clock: Option<(f64, Instant)>,
     pub phase: Phase,
-    pub cmds: Vec<Pending>,
+    pub cmds: Requests,
     pub scenario: Option<ScenarioFlight>,
     pub formation: Option<Formation>,
     pub params: FormParams,
@@ -161,7 +135,7 @@ impl<R: FnMut(String)> Leader<R> {
             framer: Framer::default(),
             peers: vec![Peer::default(); n],
             clock: None,
-            cmds: Vec::new(),
+            cmds: Requests::default(),
             scenario,
             formation: None,
             params,
@@ -308,26 +282,7 @@ impl<R: FnMut(String)> Leader<R> {
     }
 
     fn acked(&mut self, i: usize, sys: u8, a: &mav::COMMAND_ACK_DATA) {
-        let ok = a.result == mav::MavResult::MAV_RESULT_ACCEPTED;
-        let temporary = matches!(
-            a.result,
-            mav::MavResult::MAV_RESULT_TEMPORARILY_REJECTED
-                | mav::MavResult::MAV_RESULT_IN_PROGRESS
-        );
-        let mut refused = false;
-        for p in self
-            .cmds
-            .iter_mut()
-            .filter(|p| p.vehicle == i && p.command == a.command && p.result.is_none())
-        {
-            if ok {
-                p.result = Some(true);
-            } else if !temporary {
-                p.result = Some(false);
-                refused = true;
-            }
-        }
-        if refused {
+        if self.cmds.acked(i, a) {
             (self.report)(format!(
                 "formation leader: vehicle {sys} refused {:?} ({:?})",
                 a.command, a.result
@@ -335,8 +290,7 @@ impl<R: FnMut(String)> Leader<R> {
         }
     }
 
-    /// Asks `command` of vehicle `vehicle`, resent until ACKed; an unanswered request of
-    /// the same command to the same vehicle is superseded.
+    /// Asks `command` of vehicle `vehicle`, resent until ACKed (see [`Requests::ask`]).
     pub fn request(
         &mut self,
         vehicle: usize,
@@ -344,19 +298,7 @@ impl<R: FnMut(String)> Leader<R> {
         command: mav::MavCmd,
         params: [f32; 7],
     ) {
-        self.cmds
-            .retain(|p| !(p.vehicle == vehicle && p.command == command && p.result.is_none()));
-        self.cmds
-            .retain(|p| !(p.vehicle == vehicle && p.purpose == purpose && p.result.is_some()));
-        self.cmds.push(Pending {
-            vehicle,
-            purpose,
-            command,
-            params,
-            sent: None,
-            tries: 0,
-            result: None,
-        });
+        self.cmds.ask(vehicle, purpose, command, params);
     }
 
     /// DO_SET_MODE `mode` on vehicle `vehicle`.
@@ -369,46 +311,14 @@ impl<R: FnMut(String)> Leader<R> {
         );
     }
 
-    /// The outcome of the latest `purpose` request to `vehicle`: `None` if never asked,
-    /// `Some(None)` while unanswered.
+    /// The outcome of the latest `purpose` request to `vehicle` (see [`Requests::status`]).
     pub fn status(&self, vehicle: usize, purpose: Purpose) -> Option<Option<bool>> {
-        self.cmds
-            .iter()
-            .rev()
-            .find(|p| p.vehicle == vehicle && p.purpose == purpose)
-            .map(|p| p.result)
+        self.cmds.status(vehicle, purpose)
     }
 
-    /// Forgets every outcome of `purposes` for `vehicle` (a new launch starts afresh).
-    pub fn forget(&mut self, vehicle: usize, purposes: &[Purpose]) {
-        self.cmds
-            .retain(|p| !(p.vehicle == vehicle && purposes.contains(&p.purpose)));
-    }
-
-    /// Whether every request of `purpose` is answered.
-    pub fn settled(&self, purpose: Purpose) -> bool {
-        self.cmds
-            .iter()
-            .filter(|p| p.purpose == purpose)
-            .all(|p| p.result.is_some())
-    }
-
-    /// Sends what is due (first send, or a resend after [`RESEND`]).
+    /// Sends the requests that are due.
     pub async fn drive(&mut self) {
-        let mut out = Vec::new();
-        for p in self.cmds.iter_mut() {
-            if p.result.is_some() || p.sent.is_some_and(|s| s.elapsed() < RESEND) {
-                continue;
-            }
-            if p.tries >= MAX_TRIES {
-                p.result = Some(false);
-                continue;
-            }
-            p.tries += 1;
-            p.sent = Some(Instant::now());
-            out.push((p.vehicle, p.command, p.params));
-        }
-        for (v, c, params) in out {
+        for (v, c, params) in self.cmds.due() {
             let sys = self.cfg.system_ids.get(v).copied().unwrap_or(0);
             self.send(v, &command_long(sys, c, params)).await;
         }
@@ -458,11 +368,7 @@ impl<R: FnMut(String)> Leader<R> {
         for to in self.gcs_targets() {
             let _ = self.socket.send_to(&hb, to).await;
         }
-        self.cmds.retain(|p| {
-            p.result.is_none()
-                || p.sent
-                    .is_some_and(|s| s.elapsed() < Duration::from_secs(30))
-        });
+        self.cmds.prune();
         let flying = self.phase != Phase::Idle;
         for i in 0..self.cfg.vehicles.len() {
             let sys = self.cfg.system_ids.get(i).copied().unwrap_or(0);

@@ -149,7 +149,7 @@ impl<R: FnMut(String)> Leader<R> {
             *m = true;
         }
         for i in 0..self.members.len() {
-            self.forget(i, &[Purpose::Arm, Purpose::Takeoff]);
+            self.cmds.forget(i, &[Purpose::Arm, Purpose::Takeoff]);
         }
         self.params.enabled = true;
         self.phase = Phase::Launch;
@@ -234,7 +234,7 @@ impl<R: FnMut(String)> Leader<R> {
             Phase::Flying { t0 } => self.flying(now, t0, have).await,
             Phase::Holding => {
                 self.drive().await;
-                if self.settled(Purpose::Mode) {
+                if self.cmds.settled(Purpose::Mode) {
                     self.streamed.fill(false);
                     self.joining.fill(false);
                     self.formation = None;

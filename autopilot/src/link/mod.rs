@@ -19,6 +19,7 @@ pub mod leader_flight;
 mod leader_gcs;
 pub mod leader_msgs;
 pub mod leader_params;
+mod leader_requests;
 pub mod outbound;
 pub mod peers;
 pub mod ports;
