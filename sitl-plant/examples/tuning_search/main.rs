@@ -282,9 +282,18 @@ fn score_issue4(c: &Candidate, robust: &[RobustCase]) -> (f64, String) {
             worst_sep = worst_sep.max(r.worst_sep());
         }
     }
+    // issue 4's large formation: the last 2 s within 0.2 m of d, never closer than 1 m
+    let big = fly_builtin("formation", Some(100), &c.tuning);
+    let big_sep = worst_separation(&big).min(10.0);
+    let big_closest = big.closest_approach.map_or(10.0, |a| a.distance);
+    s += hinge(big_sep, 0.2) + hinge(1.0 / big_closest, 1.0);
+    if !big.crashes.is_empty() {
+        s += 100.0;
+    }
     let info = format!(
-        "{} | paper robust fails {fails} worst sep {worst_sep:.3}",
-        n.line()
+        "{} | paper robust fails {fails} worst sep {worst_sep:.3} | formation 100: sep {big_sep:.3} closest {big_closest:.2} crashes {}",
+        n.line(),
+        big.crashes.len()
     );
     (s, info)
 }
@@ -345,6 +354,36 @@ fn load(path: &str) -> Candidate {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// The built-in `name` (for `vehicles`) flown with `tuning`: its summary.
+fn fly_builtin(
+    name: &str,
+    vehicles: Option<usize>,
+    tuning: &Tuning,
+) -> sitl_plant::harness::Summary {
+    let mut s = sitl_plant::harness::builtin(name, vehicles).expect("a built-in scenario");
+    s.controller = *tuning;
+    let opts = sitl_plant::harness::RunOptions::default();
+    sitl_plant::harness::run(&s, &opts, &mut Discard, &sitl_plant::harness::NoClock)
+        .expect("a valid scenario")
+}
+
+/// The worst separation error of a run's metric window, m.
+fn worst_separation(sum: &sitl_plant::harness::Summary) -> f64 {
+    sum.separations
+        .iter()
+        .map(|p| p.error.max)
+        .fold(0.0, f64::max)
+}
+
+/// A sink that keeps no rows (the summary has the figures).
+struct Discard;
+
+impl sitl_plant::harness::RowSink for Discard {
+    fn row(&mut self, _: usize, _: &sitl_plant::harness::log::Row) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 fn main() {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let from = argv
@@ -386,6 +425,23 @@ fn main() {
             dryden: num(3).map(|s| s as u64),
         };
         paper::trace(&rc, &base, num(4).unwrap_or(1.0) as usize);
+        return;
+    }
+    if argv.first().map(String::as_str) == Some("fly") {
+        // fly NAME [N]: a built-in with the candidate's tuning, its formation figures
+        let name = argv.get(1).map(String::as_str).unwrap_or("reconfigure");
+        let n = argv.get(2).and_then(|a| a.parse().ok());
+        let sum = fly_builtin(name, n, &base.tuning);
+        let worst = worst_separation(&sum);
+        println!(
+            "{name}: worst separation error in the window {worst:.3} m, closest {:?}, crashes {}, changes {:?}",
+            sum.closest_approach.map(|c| (c.distance, c.t)),
+            sum.crashes.len(),
+            sum.layout_changes
+                .iter()
+                .map(|c| (c.at, c.separations_settle_s, c.settled))
+                .collect::<Vec<_>>()
+        );
         return;
     }
     if argv.first().map(String::as_str) == Some("robust3") {
