@@ -44,25 +44,31 @@ impl FenceAction {
 }
 
 impl Vehicle {
-    /// Why world-NED `p` lies outside the fence (naming the parameter), if it does.
-    pub(super) fn outside_fence(&self, p: &Vector3<f64>) -> Option<String> {
+    /// How far world-NED `p` lies beyond the fence, if it does: (what, value, limit, name).
+    fn beyond(&self, p: &Vector3<f64>) -> Option<(&'static str, f64, f64, &'static str)> {
         let s = &self.settings;
         let d = p - self.home;
         let horizontal = d.xy().norm();
         let height = -d.z;
         if s.fence_horizontal > 0.0 && horizontal > s.fence_horizontal {
-            return Some(format!(
-                "{horizontal:.1} m from home, beyond the geofence GF_MAX_HOR_DIST {} m",
-                s.fence_horizontal
+            return Some((
+                "from home",
+                horizontal,
+                s.fence_horizontal,
+                "GF_MAX_HOR_DIST",
             ));
         }
         if s.fence_vertical > 0.0 && height > s.fence_vertical {
-            return Some(format!(
-                "{height:.1} m above home, beyond the geofence GF_MAX_VER_DIST {} m",
-                s.fence_vertical
-            ));
+            return Some(("above home", height, s.fence_vertical, "GF_MAX_VER_DIST"));
         }
         None
+    }
+
+    /// Why world-NED `p` lies outside the fence (naming the parameter), if it does.
+    pub(super) fn outside_fence(&self, p: &Vector3<f64>) -> Option<String> {
+        self.beyond(p).map(|(what, v, limit, name)| {
+            format!("{v:.1} m {what}, beyond the geofence {name} {limit} m")
+        })
     }
 
     /// The first stored mission item whose target lies outside the fence, named.
@@ -89,13 +95,14 @@ impl Vehicle {
             self.fence_breached = false;
             return;
         }
-        let Some(why) = self.outside_fence(&self.frame.position) else {
+        if self.beyond(&self.frame.position).is_none() {
             self.fence_breached = false;
             return;
-        };
+        }
         if std::mem::replace(&mut self.fence_breached, true) {
             return;
         }
+        let why = self.outside_fence(&self.frame.position).unwrap_or_default();
         let action = FenceAction::from_param(self.settings.fence_action);
         let what = match action {
             FenceAction::None | FenceAction::Warning => "no action (GF_ACTION)",
