@@ -27,6 +27,15 @@ pub struct AttitudeReferenceTuning {
     pub jerk_max: f64,
     /// Feed the rate of the feed-forward thrust direction forward (recipe P5).
     pub rate_feed_forward: bool,
+    /// Share (0–1) of the translation observer's rate dv̂/dt counted in the feed-forward part
+    /// of γ. The observer cancels a gust through v̂ within milliseconds, but without this the
+    /// thrust direction follows that part of γ only through the reference's k_r lag; a
+    /// velocity-offset gust w then leaves an error of about that lag × w.
+    #[serde(default)]
+    pub disturbance_feed_forward: f64,
+    /// Time constant of the low-pass on dv̂/dt (v̂ carries the velocity noise times β), s.
+    #[serde(default)]
+    pub disturbance_feed_forward_tau: f64,
 }
 
 /// State of the reference: direction n_r, its angular velocity w_r and acceleration a_r, all in
@@ -113,6 +122,8 @@ mod tests {
             accel_max: 8.48,
             jerk_max: 354.0,
             rate_feed_forward: true,
+            disturbance_feed_forward: 0.0,
+            disturbance_feed_forward_tau: 0.0,
         }
     }
 

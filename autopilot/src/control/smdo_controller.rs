@@ -23,6 +23,37 @@ struct State {
     reference: AttitudeReference,
     attitude: AttitudeLoop,
     actuation: Actuation,
+    /// The translation observer's v̂ at the last tick and its low-passed rate (world, m/s³).
+    disturbance: DisturbanceRate,
+}
+
+/// The rate of the translation observer's estimate v̂, low-passed: the part of γ̇ that the
+/// reference's feed-forward would otherwise miss.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct DisturbanceRate {
+    last: Option<nalgebra::Vector3<f64>>,
+    rate: nalgebra::Vector3<f64>,
+}
+
+impl DisturbanceRate {
+    fn update(
+        &mut self,
+        v_hat: nalgebra::Vector3<f64>,
+        tau: f64,
+        dt: f64,
+    ) -> nalgebra::Vector3<f64> {
+        let raw = self
+            .last
+            .map_or_else(nalgebra::Vector3::zeros, |l| (v_hat - l) / dt);
+        self.last = Some(v_hat);
+        let c = if tau > 0.0 {
+            1.0 - (-dt / tau).exp()
+        } else {
+            1.0
+        };
+        self.rate += (raw - self.rate) * c;
+        self.rate
+    }
 }
 
 /// The SMDO flight controller.
@@ -62,6 +93,7 @@ impl SmdoController {
             reference: AttitudeReference::at(thrust_axis(&frame.attitude)),
             attitude: AttitudeLoop::new(&t.attitude, m, &frame.gyro),
             actuation: Actuation::new(t, m, frame),
+            disturbance: DisturbanceRate::default(),
         });
         let (r, yaw) = st.shaping.update(t, frame, sp, dt);
 
@@ -79,7 +111,17 @@ impl SmdoController {
         let thrust = m.mass * gamma.dot(&n_cur).max(t.translation.thrust_floor);
 
         // thrust-direction reference, with the rate of the feed-forward part of γ
-        let w_ff = rate_feed_forward(&gamma, &r.jerk);
+        let ar = &t.attitude_reference;
+        let jerk_ff = if ar.disturbance_feed_forward > 0.0 {
+            let v_hat = st.translation.observer().v_hat();
+            r.jerk
+                + st.disturbance
+                    .update(v_hat, ar.disturbance_feed_forward_tau, dt)
+                    * ar.disturbance_feed_forward
+        } else {
+            r.jerk
+        };
+        let w_ff = rate_feed_forward(&gamma, &jerk_ff);
         st.reference
             .step(&t.attitude_reference, &gamma.normalize(), &w_ff, dt);
 
@@ -133,5 +175,26 @@ impl SmdoController {
             slew_limited: rotor.slew_limited(),
         };
         cmd
+    }
+}
+
+#[cfg(test)]
+mod disturbance_rate_tests {
+    use super::DisturbanceRate;
+    use nalgebra::Vector3;
+
+    /// A v̂ that ramps at 4 m/s³ (a 2 m/s gust over 1.5 s, near its steepest) is reported at
+    /// that rate once the low-pass has settled, and the first tick reports no rate at all.
+    #[test]
+    fn the_rate_of_a_ramp_is_its_slope() {
+        let mut d = DisturbanceRate::default();
+        let slope = Vector3::new(0.0, 4.0, -1.0);
+        let dt = 1e-3;
+        assert_eq!(d.update(Vector3::zeros(), 0.03, dt), Vector3::zeros());
+        let mut rate = Vector3::zeros();
+        for k in 1..=500 {
+            rate = d.update(slope * (k as f64 * dt), 0.03, dt);
+        }
+        assert!((rate - slope).norm() < 1e-3, "rate {rate}");
     }
 }

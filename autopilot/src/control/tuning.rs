@@ -97,6 +97,8 @@ impl Tuning {
                 accel_max: 8.48,
                 jerk_max: 354.0,
                 rate_feed_forward: true,
+                disturbance_feed_forward: 0.0,
+                disturbance_feed_forward_tau: 0.0,
             },
             attitude: AttitudeTuning {
                 pattern: PolePattern::Butterworth3,
@@ -172,6 +174,8 @@ impl Tuning {
             accel_max: 11.59,
             jerk_max: 785.9,
             rate_feed_forward: true,
+            disturbance_feed_forward: 0.0,
+            disturbance_feed_forward_tau: 0.0,
         };
         let a = &mut t.attitude;
         a.omega_tilt = 3.148;

@@ -51,7 +51,7 @@ struct Candidate {
 }
 
 /// Names of the searched parameters, in the order of [`fields`].
-const NAMES: [&str; 32] = [
+const NAMES: [&str; 34] = [
     "t.omega_xy",
     "t.omega_z",
     "t.rho",
@@ -84,9 +84,11 @@ const NAMES: [&str; 32] = [
     "f.anti_collision_blend",
     "r.ff",
     "r.ff_tau",
+    "ar.dff",
+    "ar.dff_tau",
 ];
 
-fn fields(c: &mut Candidate) -> [&mut f64; 32] {
+fn fields(c: &mut Candidate) -> [&mut f64; 34] {
     let t = &mut c.tuning;
     let tr = &mut t.translation;
     let ar = &mut t.attitude_reference;
@@ -127,6 +129,8 @@ fn fields(c: &mut Candidate) -> [&mut f64; 32] {
         b2,
         &mut r.speed_feed_forward,
         &mut r.speed_feed_forward_tau,
+        &mut ar.disturbance_feed_forward,
+        &mut ar.disturbance_feed_forward_tau,
     ]
 }
 
