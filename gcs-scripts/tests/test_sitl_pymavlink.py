@@ -48,8 +48,13 @@ def test_heartbeats_from_every_vehicle_as_px4_quadrotors_in_loiter(swarm):
     deadline = time.monotonic() + 5
     while len(seen) < 3 and time.monotonic() < deadline:
         m = c.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
-        if m is not None:
-            seen[m.get_srcSystem()] = m
+        if m is None:
+            continue
+        if m.get_srcSystem() == 250:
+            # the formation leader heartbeats to 14550 too: a component, not a vehicle
+            assert m.type == mavutil.mavlink.MAV_TYPE_ONBOARD_CONTROLLER
+            continue
+        seen[m.get_srcSystem()] = m
     c.close()
     assert sorted(seen) == [1, 2, 3]
     for m in seen.values():
