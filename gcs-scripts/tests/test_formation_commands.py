@@ -7,6 +7,7 @@
 - Engaging from a ground station arms and takes off vehicles on the ground; the followers
   take their slots around the leader vehicle; the leader cannot be removed (DENIED and a
   STATUSTEXT), a follower can (it holds), and disengaging puts the followers in Hold.
+  Engaging again takes the vehicles where they hover, without the removed one.
 """
 
 import math
@@ -202,6 +203,16 @@ def test_engage_from_the_ground_then_remove_and_disengage():
             assert _ack(leader, DISENGAGE)[0] == mavutil.mavlink.MAV_RESULT_ACCEPTED
             modes = _wait_modes(gcs, {2: "LOITER", 3: "LOITER"})
             assert modes[2] == "LOITER" and modes[3] == "LOITER", modes
+            # engaging again takes the vehicles where they hover; vehicle 3 stays removed
+            for _ in range(10):
+                leader_command(leader, ENGAGE)
+                if _ack(leader, ENGAGE)[0] == mavutil.mavlink.MAV_RESULT_ACCEPTED:
+                    break
+                time.sleep(0.3)
+            modes = _wait_modes(gcs, {2: "OFFBOARD", 3: "LOITER"}, timeout=10.0)
+            assert modes[2] == "OFFBOARD" and modes[3] == "LOITER", modes
+            worst = wait_for_slots(gcs, [1, 2], 3.0, 20.0)
+            assert max(worst[-10:]) <= 0.2
         finally:
             gcs.close()
             leader.close()

@@ -153,12 +153,11 @@ impl<R: FnMut(String)> Leader<R> {
         }
         self.params.enabled = true;
         self.phase = Phase::Launch;
-        let ids = self.known_ids();
         (self.report)(format!(
-            "formation leader: engaging {} vehicles of {} (leader {})",
+            "formation leader: engaging {} of {} vehicles, vehicle {} leading",
             self.members.iter().filter(|&&m| m).count(),
-            ids.len(),
-            self.params.leader
+            self.members.len(),
+            leader + 1
         ));
     }
 
@@ -376,5 +375,50 @@ impl<R: FnMut(String)> Leader<R> {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formation::{FormationGeometry, SlotIndex};
+    use nalgebra::Vector3;
+
+    #[test]
+    fn an_engaged_formation_puts_the_followers_around_the_leader_vehicle_where_it_flies() {
+        let params = FormParams {
+            geometry: FormationGeometry::default(),
+            leader: 2,
+            min_separation: 0.0,
+            enabled: true,
+        };
+        let at = |n: f64, e: f64| VehicleFix {
+            position: Vector3::new(n, e, -2.5),
+            velocity: Vector3::zeros(),
+        };
+        let mut fixes = vec![at(0.0, 0.0), at(3.0, 0.0), at(0.0, 3.0)];
+        // vehicle 1 leads; vehicle 2 is not a member
+        let mut f = free_formation(&params, &fixes, &[1, 0]);
+        let mut out = Vec::new();
+        // the leader vehicle is flown elsewhere, 10 m north-east at 2 m/s
+        fixes[1] = VehicleFix {
+            position: Vector3::new(13.0, 10.0, -4.0),
+            velocity: Vector3::new(2.0, 0.0, 0.0),
+        };
+        f.commands(0.5, &fixes, &mut out);
+        assert_eq!(
+            out[0].position, fixes[0].position,
+            "waits at its hold first"
+        );
+        f.commands(20.0, &fixes, &mut out);
+        let slot = FormationGeometry::default().slot_offset(SlotIndex::of_vehicle(1));
+        assert!((out[0].position - (fixes[1].position + slot)).norm() < 1e-9);
+        assert_eq!(out[0].velocity, fixes[1].velocity);
+        assert_eq!(out[0].acceleration, Vector3::zeros());
+        assert_eq!(
+            out[2].position,
+            Vector3::new(0.0, 3.0, -2.5),
+            "not a member: parked"
+        );
     }
 }
