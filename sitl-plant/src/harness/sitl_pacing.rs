@@ -1,16 +1,21 @@
 //! Pacing the lockstep loop at K × real time: the only code of the simulator that sleeps.
 //!
 //! Sleep-debt accounting: the pacer compares simulated time with the wall clock and sleeps
-//! only once the simulation is ahead by more than a millisecond (so a 1 kHz loop does not
-//! call `sleep` every step); when it falls behind it does not sleep at all, and if it falls
-//! more than [`MAX_DEBT`] behind (a stall) it forgives the debt instead of sprinting to catch
-//! up. The achieved real-time factor is measured over windows of wall time.
+//! only once the simulation is ahead by more than [`LEAD`] plus a millisecond (so a 1 kHz
+//! loop does not call `sleep` every step), and wakes while still [`LEAD`] ahead; when it
+//! falls behind it does not sleep at all, and if it falls more than [`MAX_DEBT`] behind (a
+//! stall) it forgives the debt instead of sprinting to catch up. The achieved real-time
+//! factor is measured over windows of wall time.
 //!
 //! A step is *late* when it ends more than one step period (its simulated length over the
 //! speed) behind its wall-clock schedule: the lockstep promise is that every step is done
 //! within its own period, and the late count measures how often it was not.
 
 use std::time::{Duration, Instant};
+
+/// How far ahead of its wall-clock schedule the simulation is kept: the pacer wakes this
+/// early, so the scheduler's wake-up latency on a busy machine does not make steps late.
+pub const LEAD: Duration = Duration::from_millis(4);
 
 /// The largest lag the pacer tries to catch up; beyond it the schedule is re-based.
 pub const MAX_DEBT: Duration = Duration::from_millis(250);
@@ -59,9 +64,11 @@ impl Pacer {
             self.late += 1;
         }
         if target > elapsed {
+            // sleep only what exceeds the lead, so a late wake-up (another thread had the
+            // core) eats into the lead instead of making the next steps late
             let ahead = target - elapsed;
-            if ahead > Duration::from_millis(1) {
-                std::thread::sleep(ahead);
+            if ahead > LEAD + Duration::from_millis(1) {
+                std::thread::sleep(ahead - LEAD);
             }
         } else if elapsed - target > MAX_DEBT {
             self.origin = Instant::now() - target;
