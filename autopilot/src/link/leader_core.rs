@@ -2,8 +2,11 @@
 //! commands it has asked of them (resent until ACKed), and its socket. The flight phases
 //! are [`super::leader_flight`], the ground-station side [`super::leader_gcs`].
 
+use super::frames::command_header;
 use super::leader::{LeaderAction, LeaderConfig, ScenarioFlight};
-use super::leader_msgs::{Framer, command_long, heartbeat, local_fix, local_origin, param_set};
+use super::leader_msgs::{
+    Framer, LEADER_SYSTEM, command_long, heartbeat, local_fix, local_origin, param_set,
+};
 use super::leader_params::FormParams;
 pub(super) use super::leader_requests::Purpose;
 use super::leader_requests::Requests;
@@ -201,6 +204,13 @@ impl<R: FnMut(String)> Leader<R> {
             };
             let comp = raw.component_id();
             let Ok(msg) = MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) else {
+                if vehicle.is_none()
+                    && let Some((cmd, LEADER_SYSTEM, _)) =
+                        command_header(raw.message_id(), raw.payload())
+                {
+                    let ack = self.framer.unsupported(cmd, (sys, comp));
+                    let _ = self.socket.send_to(&ack, from).await;
+                }
                 continue;
             };
             match vehicle {

@@ -3,7 +3,7 @@
 //! what it takes from a vehicle's telemetry (the local frame's place in the shared world).
 //! Kept apart from the async shell so every conversion is unit-tested.
 
-use super::frames::encode;
+use super::frames::{encode, raw_v2};
 use crate::formation::Reference;
 use crate::vehicle::{Geodetic, TangentPlane};
 use mavlink::dialects::common::{self as mav, MavMessage};
@@ -30,6 +30,24 @@ impl Framer {
     pub fn frame(&mut self, msg: &MavMessage) -> Vec<u8> {
         self.seq = self.seq.wrapping_add(1);
         encode(LEADER_SYSTEM, LEADER_COMPONENT, self.seq, msg)
+    }
+
+    /// COMMAND_ACK UNSUPPORTED of `command`, an id the dialect does not even know, to
+    /// `target` (system, component): a ground station gets an answer, never silence.
+    pub fn unsupported(&mut self, command: u16, target: (u8, u8)) -> Vec<u8> {
+        const COMMAND_ACK: (u32, u8) = (77, 143);
+        const UNSUPPORTED: u8 = 3;
+        self.seq = self.seq.wrapping_add(1);
+        let [lo, hi] = command.to_le_bytes();
+        let payload = [lo, hi, UNSUPPORTED, 0, 0, 0, 0, 0, target.0, target.1];
+        raw_v2(
+            LEADER_SYSTEM,
+            LEADER_COMPONENT,
+            self.seq,
+            COMMAND_ACK.0,
+            COMMAND_ACK.1,
+            &payload,
+        )
     }
 }
 
@@ -188,6 +206,20 @@ mod tests {
         assert!((o - Vector3::new(2.0, -2.0, 0.0)).norm() < 0.02, "{o}");
         let bad = mav::HOME_POSITION_DATA { x: f32::NAN, ..h };
         assert!(local_origin(&bad, &plane).is_none());
+    }
+
+    #[test]
+    fn an_unknown_command_is_answered_unsupported_from_the_leader() {
+        let f = Framer::default().unsupported(40_000, (255, 190));
+        let raw = MavlinkReader::new(&f[..])
+            .read_any_raw_message::<MavMessage>()
+            .unwrap();
+        assert_eq!((raw.system_id(), raw.component_id()), (250, 191));
+        assert_eq!(raw.message_id(), 77);
+        let p = raw.payload();
+        assert_eq!(u16::from_le_bytes([p[0], p[1]]), 40_000);
+        assert_eq!(p[2], mav::MavResult::MAV_RESULT_UNSUPPORTED as u8);
+        assert_eq!((p[8], p[9]), (255, 190));
     }
 
     #[test]
