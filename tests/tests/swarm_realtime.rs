@@ -28,10 +28,8 @@ fn fifty_vehicles_streaming_to_two_ground_stations_hold_real_time() {
         second.heartbeat(to);
     }
     std::thread::sleep(Duration::from_millis(500));
-    for &(sys, to) in &binds {
-        second.command(sys, mav::MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, 1.0, to);
-        second.command(sys, mav::MavCmd::MAV_CMD_NAV_TAKEOFF, 0.0, to);
-    }
+    let armed = second.command_all(mav::MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, 1.0, &binds);
+    let takeoffs = second.command_all(mav::MavCmd::MAV_CMD_NAV_TAKEOFF, 0.0, &binds);
     let start = Instant::now();
     while start.elapsed() < FLIGHT {
         std::thread::sleep(Duration::from_secs(1));
@@ -56,21 +54,15 @@ fn fifty_vehicles_streaming_to_two_ground_stations_hold_real_time() {
         a.datagrams,
         b.datagrams
     );
-    let takeoffs = b
-        .acks
-        .iter()
-        .filter(|x| x.1 == mav::MavCmd::MAV_CMD_NAV_TAKEOFF as u16 && x.2 == 0)
-        .count();
-    assert_eq!(takeoffs, N, "take-offs accepted");
-    // about 12 heartbeats each in the flight; on a loaded two-core machine the test's own
-    // stations are not always scheduled in time and their socket buffers drop some
+    assert_eq!((armed, takeoffs), (N, N), "arming and take-offs accepted");
+    // a heartbeat a second, all of the flight at least
     for (name, h) in [("push target", &a), ("second station", &b)] {
         let counts: Vec<usize> = (1..=N as u8)
             .map(|s| h.heartbeats.get(&s).map_or(0, Vec::len))
             .collect();
         let least = counts.iter().copied().min().unwrap_or(0);
         println!("{name}: at least {least} heartbeats from every vehicle");
-        assert!(least >= 6, "{name}: {counts:?}");
+        assert!(least >= FLIGHT.as_secs() as usize, "{name}: {counts:?}");
     }
     assert!(flight.len() >= 10, "{windows:?}");
     assert!(mean >= 0.99 && overall >= 0.99, "{windows:?}");

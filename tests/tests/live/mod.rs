@@ -119,7 +119,17 @@ pub struct Gcs {
 
 impl Gcs {
     pub fn new(bind: SocketAddr) -> Gcs {
-        let sock = UdpSocket::bind(bind).unwrap();
+        // a big receive buffer, as watch_formation.py uses: on a loaded two-core machine this
+        // thread is not always scheduled in time for 4,000 datagrams a second
+        let s = socket2::Socket::new(
+            socket2::Domain::IPV4,
+            socket2::Type::DGRAM,
+            Some(socket2::Protocol::UDP),
+        )
+        .unwrap();
+        let _ = s.set_recv_buffer_size(8 << 20);
+        s.bind(&bind.into()).unwrap();
+        let sock: UdpSocket = s.into();
         sock.set_read_timeout(Some(Duration::from_millis(50)))
             .unwrap();
         let heard = Arc::new(Mutex::new(Heard::default()));
@@ -183,6 +193,38 @@ impl Gcs {
             ..Default::default()
         });
         self.send(&c, to);
+    }
+
+    /// Sends `cmd` to every (system, address) of `to` and re-sends to those that have not
+    /// acknowledged it within 0.5 s, five times at most (the MAVLink command protocol's
+    /// retransmission); how many accepted.
+    pub fn command_all(&mut self, cmd: mav::MavCmd, p1: f32, to: &[(u8, SocketAddr)]) -> usize {
+        let acked = |g: &Gcs, sys: u8| {
+            g.heard
+                .lock()
+                .unwrap()
+                .acks
+                .iter()
+                .any(|a| a.0 == sys && a.1 == cmd as u16)
+        };
+        for _ in 0..5 {
+            let pending: Vec<_> = to.iter().filter(|(sys, _)| !acked(self, *sys)).collect();
+            if pending.is_empty() {
+                break;
+            }
+            for &&(sys, addr) in &pending {
+                self.command(sys, cmd, p1, addr);
+            }
+            std::thread::sleep(Duration::from_millis(500));
+        }
+        let h = self.heard.lock().unwrap();
+        to.iter()
+            .filter(|(sys, _)| {
+                h.acks
+                    .iter()
+                    .any(|a| a.0 == *sys && a.1 == cmd as u16 && a.2 == 0)
+            })
+            .count()
     }
 
     /// Waits up to `timeout` for system `sys`'s COMMAND_ACK of `cmd`; its result.
