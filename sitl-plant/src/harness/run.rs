@@ -9,25 +9,29 @@
 //! trajectory bit for bit.
 //!
 //! With [`RunOptions::threads`] above one, the per-vehicle part of a step (controller,
-//! wind, plant, the next sensor sample, the row) runs on a rayon pool. Every vehicle's
-//! work reads only its own state and its own command (the formation's commands are
-//! computed once per step, serially, before it), and rows and metrics are handed on in
-//! vehicle order afterwards, so a parallel run is bit-for-bit the serial one.
+//! wind, plant, the next sensor sample, the row) is flown by a crew of threads that claim
+//! small chunks of vehicles (`stepping`). Every vehicle's work reads only its own state and
+//! its own command (the formation's commands are computed once per step, serially, before
+//! it), and rows and metrics are handed on in vehicle order afterwards, so a parallel run
+//! is bit-for-bit the serial one.
 
 use super::commands::{Command, CommandSource};
-use super::log::{COLUMNS, Row, col};
+use super::log::{COLUMNS, Row};
 use super::metrics::{
     ClosestApproach, LayoutChange, MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics,
 };
 use super::scenario::Scenario;
-use super::world::{SimAgent, StepOutcome};
-use autopilot::control::{
-    AirframeModel, ControllerDiagnostics, ControllerKind, FlightController, Setpoint,
-};
+use super::world::SimAgent;
+use agent::Agent;
+use autopilot::control::{AirframeModel, ControllerKind, FlightController};
 use autopilot::formation::{Reference, VehicleFix};
-use autopilot::hal::{SensorFrame, TimeUs};
+use autopilot::hal::TimeUs;
 use serde::Serialize;
 use std::time::Duration;
+use stepping::Crew;
+
+mod agent;
+mod stepping;
 
 /// Measures the CPU time the loop spends, so output writing can be told apart from
 /// simulation. Injected so the loop itself stays free of clocks.
@@ -133,7 +137,10 @@ pub struct Summary {
     pub crashes: Vec<(usize, f64, f64, f64)>,
     /// CPU time of the simulation itself (physics, control, formation), without output, s.
     pub cpu_time_s: f64,
-    /// CPU time spent handing rows to the output, s.
+    /// CPU time the stepping thread spent handing rows to the output, s. With `x4 sim`'s
+    /// CSV logs that is a copy of each row, plus formatting whatever the writer thread
+    /// could not keep up with; the writer thread's own time is in neither figure (the
+    /// whole command's `wall_time_s` and the process's CPU time show it).
     pub output_cpu_time_s: f64,
     /// Simulated vehicle-seconds per CPU-second of simulation.
     pub vehicle_seconds_per_cpu_second: f64,
@@ -159,67 +166,18 @@ pub enum RunError {
     Output(#[from] std::io::Error),
 }
 
-/// One vehicle of the run with everything its part of a step reads and writes, so that
-/// part touches nothing shared and can run on any thread.
-struct Agent {
-    world: SimAgent,
-    controller: FlightController,
-    /// The sensor frame of the coming step (sampled at the end of the previous one).
-    frame: SensorFrame,
-    /// What the metrics take of this step.
-    sample: MetricSample,
-    /// This step's log row (filled only on logged steps).
-    row: Row,
+/// What every vehicle's part of a step reads besides its own state.
+struct StepData {
+    commands: Vec<Command>,
+    time: TimeUs,
+    log_now: bool,
+    next: Option<TimeUs>,
 }
-
-impl Agent {
-    /// The vehicle's part of step `time`: control on the frame sampled before, wind and
-    /// plant, the metric sample, the log row if `log_now`, and the frame of the next step
-    /// at `next` (none after the last step).
-    fn advance(&mut self, c: &Command, time: TimeUs, dt: f64, log_now: bool, next: Option<TimeUs>) {
-        let setpoint = Setpoint {
-            position: c.reference.position,
-            velocity: c.reference.velocity,
-            acceleration: c.reference.acceleration,
-            yaw: c.yaw,
-        };
-        let motor = self.controller.update(&self.frame, &setpoint);
-        let step = self.world.step(&motor, time, dt);
-        let p = self.world.body.params();
-        self.sample = MetricSample {
-            position: step.state.position,
-            command: c.reference.position,
-            reference: self.controller.diagnostics().reference.position,
-            on_ground: step.grounded,
-            tilt: step.state.tilt(),
-            torque_at_limit: step.applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
-                tc >= p.torque_max - 1e-12 || tc <= p.torque_min + 1e-12 || ta.is_nan()
-            }),
-        };
-        if log_now {
-            fill_row(
-                &mut self.row,
-                &StepView {
-                    t: time.as_secs_f64(),
-                    step: &step,
-                    setpoint: &setpoint,
-                },
-                self.controller.diagnostics(),
-            );
-        }
-        if let Some(next) = next {
-            self.frame = self.world.sense(next);
-        }
-    }
-}
-
-/// Below this many vehicles per share a thread's hand-over costs more than the work.
-const MIN_VEHICLES_PER_TASK: usize = 8;
 
 /// Runs `scenario` to its end, handing rows to `sink`, and returns the summary.
 ///
 /// # Panics
-/// If `opts.threads` > 1 and the thread pool cannot be built (the OS refuses threads).
+/// If `opts.threads` > 1 and the OS refuses the stepping threads.
 pub fn run(
     scenario: &Scenario,
     opts: &RunOptions,
@@ -227,14 +185,7 @@ pub fn run(
     clock: &dyn CpuClock,
 ) -> Result<Summary, RunError> {
     scenario.validate("scenario")?;
-    let pool = (opts.threads > 1).then(|| {
-        // The calling thread flies a share too, so the pool has one thread fewer.
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(opts.threads - 1)
-            .build()
-            .expect("building the stepping thread pool")
-    });
-    run_loop(scenario, opts, sink, clock, pool.as_ref())
+    run_loop(scenario, opts, sink, clock)
 }
 
 fn run_loop(
@@ -242,16 +193,13 @@ fn run_loop(
     opts: &RunOptions,
     sink: &mut dyn RowSink,
     clock: &dyn CpuClock,
-    pool: Option<&rayon::ThreadPool>,
 ) -> Result<Summary, RunError> {
     let n = scenario.vehicles;
     let dt = scenario.dt;
-    let dt_us = TimeUs::from_secs_f64(dt);
-    let steps = (scenario.duration / dt).round() as u64;
-    let (mut source, starts) = CommandSource::new(&scenario.commands, n);
+    let (source, starts) = CommandSource::new(&scenario.commands, n);
     let model = AirframeModel::x4();
     let tuning = scenario.controller;
-    let mut agents: Vec<Agent> = starts
+    let agents: Vec<Agent> = starts
         .iter()
         .enumerate()
         .map(|(i, &p)| {
@@ -273,6 +221,35 @@ fn run_loop(
             }
         })
         .collect();
+    let step = StepData {
+        commands: Vec::with_capacity(n),
+        time: TimeUs::ZERO,
+        log_now: false,
+        next: None,
+    };
+    let job = |a: &mut Agent, i: usize, s: &StepData| {
+        if let Some(c) = s.commands.get(i) {
+            a.advance(c, s.time, dt, s.log_now, s.next);
+        }
+    };
+    Crew::run(agents, step, opts.threads, &job, |crew| {
+        fly(scenario, opts, source, crew, sink, clock)
+    })
+}
+
+/// The steps of a run on `crew`'s vehicles, and the summary.
+fn fly(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    mut source: CommandSource,
+    crew: &Crew<'_, Agent, StepData>,
+    sink: &mut dyn RowSink,
+    clock: &dyn CpuClock,
+) -> Result<Summary, RunError> {
+    let n = scenario.vehicles;
+    let dt = scenario.dt;
+    let dt_us = TimeUs::from_secs_f64(dt);
+    let steps = (scenario.duration / dt).round() as u64;
     let faults: Vec<(usize, f64)> = scenario
         .faults
         .iter()
@@ -284,11 +261,7 @@ fn run_loop(
     );
     let mut metrics = MetricsRecorder::new(n, window, dt, &faults);
     let mut layout_version = usize::MAX;
-    let (mut fixes, mut scratch, mut cmds) = (
-        Vec::with_capacity(n),
-        Vec::<Reference>::with_capacity(n),
-        Vec::<Command>::with_capacity(n),
-    );
+    let (mut fixes, mut scratch) = (Vec::with_capacity(n), Vec::<Reference>::with_capacity(n));
     let mut samples = Vec::with_capacity(n);
     let every = opts.log_every.max(1) as u64;
     let (start, start_wall, mut output) = (clock.now(), clock.wall(), Duration::ZERO);
@@ -297,48 +270,29 @@ fn run_loop(
         let time = TimeUs(k * dt_us.0);
         let t = time.as_secs_f64();
         fixes.clear();
-        fixes.extend(agents.iter().map(|a| VehicleFix {
-            position: a.frame.position,
-            velocity: a.frame.velocity,
-        }));
-        source.commands(t, &fixes, &mut scratch, &mut cmds);
+        crew.each(|_, a| {
+            fixes.push(VehicleFix {
+                position: a.frame.position,
+                velocity: a.frame.velocity,
+            })
+        });
         let log_now = k.is_multiple_of(every);
-        let next = (k < steps).then(|| TimeUs((k + 1) * dt_us.0));
-        if let Some(pool) = pool {
-            // One contiguous share per thread: this thread flies the first share itself
-            // while the pool's workers fly the others, so no thread only waits.
-            let share = n.div_ceil(opts.threads.max(1)).max(MIN_VEHICLES_PER_TASK);
-            pool.in_place_scope(|scope| {
-                let mut parts = agents.chunks_mut(share).zip(cmds.chunks(share));
-                let first = parts.next();
-                for (a, c) in parts {
-                    scope.spawn(move |_| {
-                        for (a, c) in a.iter_mut().zip(c) {
-                            a.advance(c, time, dt, log_now, next);
-                        }
-                    });
-                }
-                if let Some((a, c)) = first {
-                    for (a, c) in a.iter_mut().zip(c) {
-                        a.advance(c, time, dt, log_now, next);
-                    }
-                }
-            });
-        } else {
-            for (a, c) in agents.iter_mut().zip(&cmds) {
-                a.advance(c, time, dt, log_now, next);
-            }
+        {
+            let mut s = crew.step_mut();
+            source.commands(t, &fixes, &mut scratch, &mut s.commands);
+            s.time = time;
+            s.log_now = log_now;
+            s.next = (k < steps).then(|| TimeUs((k + 1) * dt_us.0));
         }
+        crew.step();
         if log_now {
             let (before, before_wall) = (clock.now(), clock.wall());
-            for (i, a) in agents.iter().enumerate() {
-                sink.row(i, &a.row)?;
-            }
+            crew.try_each(|i, a| sink.row(i, &a.row))?;
             output += clock.now() - before;
             output_wall += clock.wall() - before_wall;
         }
         samples.clear();
-        samples.extend(agents.iter().map(|a| a.sample));
+        crew.each(|_, a| samples.push(a.sample));
         if source.layout_version() != layout_version {
             layout_version = source.layout_version();
             metrics.set_pairs(t, source.neighbour_pairs().into_iter());
@@ -360,6 +314,12 @@ fn run_loop(
             0.0
         }
     };
+    let mut crashes = Vec::new();
+    crew.each(|i, a| {
+        if let Some(c) = a.world.body.crash() {
+            crashes.push((i, c.time.as_secs_f64(), c.speed, c.tilt.to_degrees()));
+        }
+    });
     Ok(Summary {
         scenario: scenario.name.clone(),
         controller: format!("{:?}", opts.controller).to_lowercase(),
@@ -372,16 +332,7 @@ fn run_loop(
         layout_changes: metrics.changes.clone(),
         closest_approach: metrics.closest,
         per_vehicle: metrics.vehicles,
-        crashes: agents
-            .iter()
-            .enumerate()
-            .filter_map(|(i, a)| {
-                a.world
-                    .body
-                    .crash()
-                    .map(|c| (i, c.time.as_secs_f64(), c.speed, c.tilt.to_degrees()))
-            })
-            .collect(),
+        crashes,
         cpu_time_s: cpu,
         output_cpu_time_s: output.as_secs_f64(),
         vehicle_seconds_per_cpu_second: per(cpu),
@@ -390,33 +341,4 @@ fn run_loop(
         vehicle_seconds_per_wall_second: per(wall),
         wall_time_s: 0.0,
     })
-}
-
-/// What one vehicle's log row shows of a step: the state at the step's start and what was
-/// applied during it.
-struct StepView<'a> {
-    t: f64,
-    step: &'a StepOutcome,
-    setpoint: &'a Setpoint,
-}
-
-fn fill_row(row: &mut Row, v: &StepView, d: &ControllerDiagnostics) {
-    let s = &v.step.state;
-    let q = s.attitude.quaternion();
-    row[0] = v.t;
-    row[1..4].copy_from_slice(s.position.as_slice());
-    row[4..7].copy_from_slice(s.ground_velocity().as_slice());
-    row[7..11].copy_from_slice(&[q.w, q.i, q.j, q.k]);
-    row[11..14].copy_from_slice(s.body_rate.as_slice());
-    row[14..18].copy_from_slice(&s.rotor_speed);
-    row[18..22].copy_from_slice(&v.step.applied);
-    row[22..25].copy_from_slice(v.setpoint.position.as_slice());
-    row[col("tau_c1")..col("tau_c1") + 4].copy_from_slice(&d.torque_command);
-    row[col("x_r")..col("x_r") + 3].copy_from_slice(d.reference.position.as_slice());
-    row[col("s_x")..col("s_x") + 3].copy_from_slice(d.translation.s.as_slice());
-    row[col("vhat_x")..col("vhat_x") + 3].copy_from_slice(d.translation.v_hat.as_slice());
-    row[col("eta1")..col("eta1") + 4].copy_from_slice(&d.rotor_effectiveness);
-    row[col("wind_n")..col("wind_n") + 3].copy_from_slice(v.step.wind.as_slice());
-    row[col("tilt_deg")] = s.tilt().to_degrees();
-    row[col("on_ground")] = if v.step.grounded { 1.0 } else { 0.0 };
 }

@@ -1,0 +1,99 @@
+//! One vehicle of a headless run: everything its part of a step reads and writes, and
+//! the log row it fills.
+
+use super::super::commands::Command;
+use super::super::log::{Row, col};
+use super::super::metrics::MetricSample;
+use super::super::world::{SimAgent, StepOutcome};
+use autopilot::control::{ControllerDiagnostics, FlightController, Setpoint};
+use autopilot::hal::{SensorFrame, TimeUs};
+
+/// One vehicle of the run with everything its part of a step reads and writes, so that
+/// part touches nothing shared and can run on any thread.
+pub(super) struct Agent {
+    pub(super) world: SimAgent,
+    pub(super) controller: FlightController,
+    /// The sensor frame of the coming step (sampled at the end of the previous one).
+    pub(super) frame: SensorFrame,
+    /// What the metrics take of this step.
+    pub(super) sample: MetricSample,
+    /// This step's log row (filled only on logged steps).
+    pub(super) row: Row,
+}
+
+impl Agent {
+    /// The vehicle's part of step `time`: control on the frame sampled before, wind and
+    /// plant, the metric sample, the log row if `log_now`, and the frame of the next step
+    /// at `next` (none after the last step).
+    pub(super) fn advance(
+        &mut self,
+        c: &Command,
+        time: TimeUs,
+        dt: f64,
+        log_now: bool,
+        next: Option<TimeUs>,
+    ) {
+        let setpoint = Setpoint {
+            position: c.reference.position,
+            velocity: c.reference.velocity,
+            acceleration: c.reference.acceleration,
+            yaw: c.yaw,
+        };
+        let motor = self.controller.update(&self.frame, &setpoint);
+        let step = self.world.step(&motor, time, dt);
+        let p = self.world.body.params();
+        self.sample = MetricSample {
+            position: step.state.position,
+            command: c.reference.position,
+            reference: self.controller.diagnostics().reference.position,
+            on_ground: step.grounded,
+            tilt: step.state.tilt(),
+            torque_at_limit: step.applied.iter().zip(&motor.torque).any(|(&ta, &tc)| {
+                tc >= p.torque_max - 1e-12 || tc <= p.torque_min + 1e-12 || ta.is_nan()
+            }),
+        };
+        if log_now {
+            fill_row(
+                &mut self.row,
+                &StepView {
+                    t: time.as_secs_f64(),
+                    step: &step,
+                    setpoint: &setpoint,
+                },
+                self.controller.diagnostics(),
+            );
+        }
+        if let Some(next) = next {
+            self.frame = self.world.sense(next);
+        }
+    }
+}
+
+/// What one vehicle's log row shows of a step: the state at the step's start and what was
+/// applied during it.
+struct StepView<'a> {
+    t: f64,
+    step: &'a StepOutcome,
+    setpoint: &'a Setpoint,
+}
+
+fn fill_row(row: &mut Row, v: &StepView, d: &ControllerDiagnostics) {
+    let s = &v.step.state;
+    let q = s.attitude.quaternion();
+    row[0] = v.t;
+    row[1..4].copy_from_slice(s.position.as_slice());
+    row[4..7].copy_from_slice(s.ground_velocity().as_slice());
+    row[7..11].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+    row[11..14].copy_from_slice(s.body_rate.as_slice());
+    row[14..18].copy_from_slice(&s.rotor_speed);
+    row[18..22].copy_from_slice(&v.step.applied);
+    row[22..25].copy_from_slice(v.setpoint.position.as_slice());
+    row[col("tau_c1")..col("tau_c1") + 4].copy_from_slice(&d.torque_command);
+    row[col("x_r")..col("x_r") + 3].copy_from_slice(d.reference.position.as_slice());
+    row[col("s_x")..col("s_x") + 3].copy_from_slice(d.translation.s.as_slice());
+    row[col("vhat_x")..col("vhat_x") + 3].copy_from_slice(d.translation.v_hat.as_slice());
+    row[col("eta1")..col("eta1") + 4].copy_from_slice(&d.rotor_effectiveness);
+    row[col("wind_n")..col("wind_n") + 3].copy_from_slice(v.step.wind.as_slice());
+    row[col("tilt_deg")] = s.tilt().to_degrees();
+    row[col("on_ground")] = if v.step.grounded { 1.0 } else { 0.0 };
+}

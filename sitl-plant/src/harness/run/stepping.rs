@@ -1,0 +1,268 @@
+//! The crew that flies the vehicles' part of each step on several threads.
+//!
+//! The vehicles are cut into small chunks, and every step each thread claims chunks until
+//! none is left, the calling thread included. The calling thread therefore never waits for
+//! a thread that has not shown up (on a shared machine a worker is often descheduled for a
+//! whole time slice): it flies the remaining chunks itself and waits only for chunks
+//! already being flown. A pool that hands each thread a fixed share and joins them all
+//! every step (one barrier per 1 ms step) ran slower than one thread whenever the machine
+//! was busy. Workers live for the whole run, spin and yield briefly between steps (the
+//! serial part of a step is tens of µs), then sleep until the next step.
+//!
+//! Which thread flies a vehicle never changes what it computes: each item's work reads only
+//! the item and the step's shared data, so the results are bit-for-bit the serial ones.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
+
+/// Idle checks a thread makes before it yields its core (a few µs: on a busy machine
+/// spinning takes the core from work that could run).
+const SPINS: u32 = 1_000;
+
+/// Yields a worker makes after spinning before it sleeps (the serial part of a step is
+/// tens of µs; a sleeping worker costs a wake-up system call per step).
+const YIELDS: u32 = 50;
+
+/// What a crew's threads share: the items in chunks, the step's data, the claim counter.
+pub(super) struct Crew<'j, T, S> {
+    job: Job<'j, T, S>,
+    chunks: Vec<Mutex<Vec<T>>>,
+    chunk_len: usize,
+    step: RwLock<S>,
+    /// Step number (high 32 bits) and next unclaimed chunk (low 32 bits), one word so a
+    /// thread still looking at an earlier step can never claim a chunk of this one.
+    claim: AtomicU64,
+    done: AtomicUsize,
+    sleep: (Mutex<()>, Condvar),
+    sleepers: AtomicUsize,
+    stop: AtomicBool,
+    panicked: AtomicBool,
+}
+
+/// The work of one item: item, its index, the step's data.
+pub(super) type Job<'a, T, S> = &'a (dyn Fn(&mut T, usize, &S) + Sync);
+
+fn lock<X>(m: &Mutex<X>) -> MutexGuard<'_, X> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
+    /// Runs `body` with a crew of `threads` (≥ 1, the calling thread one of them) over
+    /// `items`, each step's work per item being `job`.
+    pub(super) fn run<R>(
+        items: Vec<T>,
+        step: S,
+        threads: usize,
+        job: Job<'j, T, S>,
+        body: impl FnOnce(&Crew<'j, T, S>) -> R,
+    ) -> R {
+        let threads = threads.max(1);
+        // Several chunks per thread, so a thread that falls behind leaves work to the others.
+        let chunk_len = if threads == 1 {
+            items.len().max(1)
+        } else {
+            items.len().div_ceil(threads * 8).max(8)
+        };
+        let mut chunks = Vec::new();
+        let mut items = items.into_iter().peekable();
+        while items.peek().is_some() {
+            chunks.push(Mutex::new(items.by_ref().take(chunk_len).collect()));
+        }
+        let crew = Crew {
+            job,
+            chunks,
+            chunk_len,
+            step: RwLock::new(step),
+            claim: AtomicU64::new(0),
+            done: AtomicUsize::new(0),
+            sleep: (Mutex::new(()), Condvar::new()),
+            sleepers: AtomicUsize::new(0),
+            stop: AtomicBool::new(false),
+            panicked: AtomicBool::new(false),
+        };
+        std::thread::scope(|scope| {
+            for _ in 1..threads {
+                scope.spawn(|| crew.work());
+            }
+            let _stop = StopOnDrop(&crew);
+            body(&crew)
+        })
+    }
+
+    /// The step's data, to change between steps.
+    pub(super) fn step_mut(&self) -> RwLockWriteGuard<'_, S> {
+        self.step.write().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn step_ref(&self) -> RwLockReadGuard<'_, S> {
+        self.step.read().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Calls `f` on every item in order, with its index (between steps).
+    pub(super) fn each(&self, mut f: impl FnMut(usize, &mut T)) {
+        let _ = self.try_each(|i, item| {
+            f(i, item);
+            Ok::<(), std::convert::Infallible>(())
+        });
+    }
+
+    /// Calls `f` on every item in order, with its index, until it fails.
+    pub(super) fn try_each<E>(
+        &self,
+        mut f: impl FnMut(usize, &mut T) -> Result<(), E>,
+    ) -> Result<(), E> {
+        for (c, chunk) in self.chunks.iter().enumerate() {
+            for (k, item) in lock(chunk).iter_mut().enumerate() {
+                f(c * self.chunk_len + k, item)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Does the job on every item, on every thread of the crew, and returns when all is
+    /// done.
+    ///
+    /// # Panics
+    /// If a worker panicked in the job.
+    pub(super) fn step(&self) {
+        self.done.store(0, Ordering::Relaxed);
+        let number = (self.claim.load(Ordering::Relaxed) >> 32) + 1;
+        self.claim.store(number << 32, Ordering::SeqCst);
+        if self.sleepers.load(Ordering::SeqCst) > 0 {
+            let _g = lock(&self.sleep.0);
+            self.sleep.1.notify_all();
+        }
+        self.fly(number);
+        let mut spins = 0u32;
+        while self.done.load(Ordering::Acquire) < self.chunks.len() {
+            assert!(
+                !self.panicked.load(Ordering::Relaxed),
+                "a stepping thread panicked"
+            );
+            spins = spins.saturating_add(1);
+            if spins < SPINS {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+
+    /// Claims and flies chunks of step `number` until none is left.
+    fn fly(&self, number: u64) {
+        loop {
+            let v = self.claim.load(Ordering::Acquire);
+            let next = (v & u64::from(u32::MAX)) as usize;
+            if v >> 32 != number || next >= self.chunks.len() {
+                return;
+            }
+            if self
+                .claim
+                .compare_exchange_weak(v, v + 1, Ordering::AcqRel, Ordering::Acquire)
+                .is_err()
+            {
+                continue;
+            }
+            {
+                let step = self.step_ref();
+                let mut chunk = lock(&self.chunks[next]);
+                for (k, item) in chunk.iter_mut().enumerate() {
+                    (self.job)(item, next * self.chunk_len + k, &step);
+                }
+            }
+            self.done.fetch_add(1, Ordering::Release);
+        }
+    }
+
+    /// A worker: waits for each step and flies what it can claim of it.
+    fn work(&self) {
+        let _flag = PanicFlag(self);
+        let mut seen = 0;
+        loop {
+            let mut spins = 0u32;
+            let number = loop {
+                if self.stop.load(Ordering::Acquire) {
+                    return;
+                }
+                let number = self.claim.load(Ordering::Acquire) >> 32;
+                if number != seen {
+                    break number;
+                }
+                spins += 1;
+                if spins < SPINS {
+                    std::hint::spin_loop();
+                    continue;
+                }
+                if spins < SPINS + YIELDS {
+                    std::thread::yield_now();
+                    continue;
+                }
+                let g = lock(&self.sleep.0);
+                self.sleepers.fetch_add(1, Ordering::SeqCst);
+                // Checked again under the lock the stepping thread notifies under.
+                if self.claim.load(Ordering::SeqCst) >> 32 == seen
+                    && !self.stop.load(Ordering::Acquire)
+                {
+                    drop(self.sleep.1.wait(g).unwrap_or_else(|p| p.into_inner()));
+                }
+                self.sleepers.fetch_sub(1, Ordering::AcqRel);
+                spins = 0;
+            };
+            seen = number;
+            self.fly(number);
+        }
+    }
+}
+
+/// Ends the workers when the body returns (or unwinds).
+struct StopOnDrop<'a, 'j, T, S>(&'a Crew<'j, T, S>);
+
+impl<T, S> Drop for StopOnDrop<'_, '_, T, S> {
+    fn drop(&mut self) {
+        self.0.stop.store(true, Ordering::Release);
+        let _g = lock(&self.0.sleep.0);
+        self.0.sleep.1.notify_all();
+    }
+}
+
+/// Tells the stepping thread a worker died, so it does not wait for its chunk forever.
+struct PanicFlag<'a, 'j, T, S>(&'a Crew<'j, T, S>);
+
+impl<T, S> Drop for PanicFlag<'_, '_, T, S> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.panicked.store(true, Ordering::Release);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every item is worked on exactly once per step, whatever the number of threads, and
+    /// sees that step's data.
+    #[test]
+    fn every_item_once_per_step_on_any_number_of_threads() {
+        for threads in [1, 2, 3] {
+            let items: Vec<(usize, u64)> = (0..100).map(|i| (i, 0)).collect();
+            let job = |item: &mut (usize, u64), index: usize, step: &u64| {
+                assert_eq!(item.0, index);
+                item.1 += *step;
+            };
+            let total = Crew::run(items, 0u64, threads, &job, |crew| {
+                for k in 1..=500u64 {
+                    *crew.step_mut() = k;
+                    crew.step();
+                }
+                let mut sums = Vec::new();
+                crew.each(|i, item| sums.push((i, item.1)));
+                sums
+            });
+            assert_eq!(total.len(), 100);
+            for (i, (index, sum)) in total.iter().enumerate() {
+                assert_eq!((*index, *sum), (i, 500 * 501 / 2), "{threads} threads");
+            }
+        }
+    }
+}
