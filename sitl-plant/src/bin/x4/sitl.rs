@@ -92,7 +92,7 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
     }
     if let Some(k) = &args.signing_key {
         s += &format!(
-            "signing: MAVLink 2, key {} (unsigned messages dropped)\n",
+            "signing: MAVLink 2, key {} (unsigned messages dropped; the formation leader does not sign yet)\n",
             k.display()
         );
     }
@@ -134,6 +134,11 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
     if args.speed.is_infinite() && args.scenario.is_some() {
         return Err(CliError::usage(anyhow::anyhow!(
             "--speed max cannot fly a --scenario: the formation leader streams setpoints in real time"
+        )));
+    }
+    if args.signing_key.is_some() && args.scenario.is_some() {
+        return Err(CliError::usage(anyhow::anyhow!(
+            "--signing-key cannot fly a --scenario yet: the formation leader does not sign, so the vehicles would drop its messages"
         )));
     }
     let push_host = if args.bind.is_unspecified() {
