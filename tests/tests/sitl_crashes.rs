@@ -1,39 +1,19 @@
 //! Crashes in the SITL world, reported to the vehicles that suffer them: a vehicle dropped
-//! from 5 m hits the ground at 9–9.9 m/s (√(2·g·5) less drag), and a follower flown into its neighbour
-//! is stopped by a collision report as their rotor discs meet (0.96 m between centres for
-//! the X-4's 0.48 m rotor-tip radius). Both show MAV_STATE_EMERGENCY (telemetry's
+//! from 5 m hits the ground at 9–9.9 m/s (√(2·g·5) less drag), and a follower flown into
+//! its neighbour is stopped by a collision report as their rotor discs meet (0.96 m between
+//! centres for the X-4's 0.48 m rotor-tip radius). Both show MAV_STATE_EMERGENCY (telemetry's
 //! `emergency`) and say what happened.
 
-use autopilot::link::host::{Outgoing, ReplyTo, Request, VehicleLink, bus};
-use autopilot::link::inbound::ReplyKind;
-use autopilot::link::rates::LinkKind;
-use autopilot::vehicle::{FlightMode, OffboardSetpoint, Telemetry, VehicleCommand, VehicleEvent};
+mod hostbus;
+
+use autopilot::link::host::{Outgoing, bus};
+use autopilot::vehicle::{FlightMode, OffboardSetpoint, VehicleCommand, VehicleEvent};
+use hostbus::{send, tel};
 use nalgebra::Vector3;
 use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
 use sitl_plant::physics::PlantState;
 use std::sync::Arc;
 use tokio::sync::broadcast::Receiver;
-
-fn send(link: &VehicleLink, vehicle: usize, command: VehicleCommand) {
-    let reply = ReplyTo {
-        link: LinkKind::Gcs,
-        peer: "127.0.0.1:9".parse().unwrap(),
-        system: 255,
-        component: 0,
-        kind: ReplyKind::Silent,
-    };
-    link.requests
-        .try_send(Request {
-            vehicle,
-            command,
-            reply,
-        })
-        .unwrap();
-}
-
-fn tel(link: &VehicleLink) -> Telemetry {
-    *link.telemetry.borrow()
-}
 
 fn texts(rx: &mut Receiver<Arc<Outgoing>>) -> Vec<String> {
     let mut out = Vec::new();

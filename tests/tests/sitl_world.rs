@@ -2,32 +2,12 @@
 //! take-off to MIS_TAKEOFF_ALT, a landing with auto-disarm, and a failure injection that
 //! only the physics sees.
 
-use autopilot::link::host::{ReplyTo, Request, VehicleLink, bus};
-use autopilot::link::inbound::ReplyKind;
-use autopilot::link::rates::LinkKind;
-use autopilot::vehicle::{FlightMode, LandedState, Telemetry, VehicleCommand};
+mod hostbus;
+
+use autopilot::link::host::bus;
+use autopilot::vehicle::{FlightMode, LandedState, VehicleCommand};
+use hostbus::{send, tel};
 use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
-
-fn send(link: &VehicleLink, vehicle: usize, command: VehicleCommand) {
-    let reply = ReplyTo {
-        link: LinkKind::Gcs,
-        peer: "127.0.0.1:9".parse().unwrap(),
-        system: 255,
-        component: 0,
-        kind: ReplyKind::Silent,
-    };
-    link.requests
-        .try_send(Request {
-            vehicle,
-            command,
-            reply,
-        })
-        .unwrap();
-}
-
-fn tel(link: &VehicleLink) -> Telemetry {
-    *link.telemetry.borrow()
-}
 
 #[test]
 fn a_vehicle_takes_off_holds_lands_and_disarms_while_the_others_wait() {
