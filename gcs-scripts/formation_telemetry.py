@@ -85,8 +85,7 @@ def scenario_zero(output: List[str], timeout: float) -> float:
 def wait_for_slots(gcs, ids: Sequence[int], spacing: float, timeout: float,
                    within: float = 0.1, hold_s: float = 2.0) -> List[float]:
     """Reads GLOBAL_POSITION_INT from pymavlink connection `gcs` until every pair of the
-    vehicles `ids`, all above 1.5 m, is within `within` of `spacing` and then `hold_s` more
-    seconds have passed; returns the worst separation error of every sample (the last ones
+    vehicles `ids`, all above 1.5 m, has stayed within `within` of `spacing` for `hold_s`; returns the worst separation error of every sample (the last ones
     are the settled formation). Raises AssertionError if that never happens."""
     home = gcs.recv_match(type="HOME_POSITION", blocking=True, timeout=5.0)
     assert home is not None, "no HOME_POSITION"
@@ -106,7 +105,9 @@ def wait_for_slots(gcs, ids: Sequence[int], spacing: float, timeout: float,
         if len(fixes) == len(ids) and len(alt) == len(ids) and min(alt.values()) > 1.5:
             e = max(abs(d - spacing) for d in separations(fixes).values())
             worst.append(e)
-            if e <= within and settled_at is None:
+            if e > within:
+                settled_at = None
+            elif settled_at is None:
                 settled_at = time.monotonic()
             if settled_at is not None and time.monotonic() > settled_at + hold_s:
                 return worst

@@ -5,9 +5,10 @@
 - FORM_D changed from 3 to 4 m by PARAM_SET in flight: every separation settles within
   0.3 m of 4 m within 5 s (measured from GLOBAL_POSITION_INT on the GCS port).
 - Engaging from a ground station arms and takes off vehicles on the ground; the followers
-  take their slots around the leader vehicle; the leader cannot be removed (DENIED and a
-  STATUSTEXT), a follower can (it holds), and disengaging puts the followers in Hold.
-  Engaging again takes the vehicles where they hover, without the removed one.
+  take their slots around the leader vehicle; FORM_D reshapes them; a reassigned leader is
+  left in Hold for its user and the old one follows; the leader cannot be removed (DENIED
+  and a STATUSTEXT), a follower can (it holds), and disengaging puts the followers in
+  Hold. Engaging again takes the vehicles where they hover, without the removed one.
 """
 
 import math
@@ -20,7 +21,8 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from pymavlink import mavutil  # noqa: E402
 from formation_telemetry import (  # noqa: E402
-    DISENGAGE, ENGAGE, LEADER_COMPONENT, LEADER_SYSTEM, REMOVE_VEHICLE, leader_command,
+    DISENGAGE, ENGAGE, LEADER_COMPONENT, LEADER_SYSTEM, REASSIGN_LEADER, REMOVE_VEHICLE,
+    leader_command,
     instant, ned_of_global, scenario_zero, separations, wait_for_slots)
 from x4sitl import sitl  # noqa: E402
 
@@ -176,7 +178,7 @@ def _wait_modes(gcs, want, timeout=5.0):
     return modes
 
 
-def test_engage_from_the_ground_then_remove_and_disengage():
+def test_engage_from_the_ground_then_reshape_reassign_remove_and_disengage():
     with sitl(vehicles=3, speed=1.0) as swarm:
         gcs = _connect(swarm.gcs_url, buffer=True)
         leader = _leader(swarm)
@@ -190,28 +192,41 @@ def test_engage_from_the_ground_then_remove_and_disengage():
             assert max(tail) <= 0.2
             modes = _wait_modes(gcs, {2: "OFFBOARD", 3: "OFFBOARD"})
             assert modes[2] == modes[3] == "OFFBOARD", modes
+            # a new spacing around the leader vehicle
+            leader.mav.param_set_send(LEADER_SYSTEM, LEADER_COMPONENT, b"FORM_D", 4.0, REAL32)
+            assert _param(leader, "FORM_D").param_value == 4.0
+            worst = wait_for_slots(gcs, [1, 2, 3], 4.0, 20.0)
+            print(f"FORM_D = 4 around the hovering leader: within {max(worst[-10:]):.3f} m of 4 m")
+            # vehicle 2 leads: it is left to its user (Hold), vehicle 1 follows
+            leader_command(leader, REASSIGN_LEADER, 2.0)
+            assert _ack(leader, REASSIGN_LEADER)[0] == mavutil.mavlink.MAV_RESULT_ACCEPTED
+            modes = _wait_modes(gcs, {1: "OFFBOARD", 2: "LOITER", 3: "OFFBOARD"}, timeout=8.0)
+            assert modes == {1: "OFFBOARD", 2: "LOITER", 3: "OFFBOARD"}, modes
+            worst = wait_for_slots(gcs, [1, 2, 3], 4.0, 25.0)
+            print(f"vehicle 2 leading: within {max(worst[-10:]):.3f} m of 4 m")
             # the leader vehicle cannot leave
-            leader_command(leader, REMOVE_VEHICLE, 1.0)
+            leader_command(leader, REMOVE_VEHICLE, 2.0)
             result, texts = _ack(leader, REMOVE_VEHICLE)
             assert result == mavutil.mavlink.MAV_RESULT_DENIED
             assert any("leads the formation" in t for t in texts), texts
-            leader_command(leader, REMOVE_VEHICLE, 3.0)
+            # vehicle 1 (the left slot now) leaves and holds; vehicle 3 keeps the right one
+            leader_command(leader, REMOVE_VEHICLE, 1.0)
             result, _ = _ack(leader, REMOVE_VEHICLE)
             assert result == mavutil.mavlink.MAV_RESULT_ACCEPTED
-            assert _wait_modes(gcs, {3: "LOITER"})[3] == "LOITER"
+            assert _wait_modes(gcs, {1: "LOITER"})[1] == "LOITER"
             leader_command(leader, DISENGAGE)
             assert _ack(leader, DISENGAGE)[0] == mavutil.mavlink.MAV_RESULT_ACCEPTED
-            modes = _wait_modes(gcs, {2: "LOITER", 3: "LOITER"})
-            assert modes[2] == "LOITER" and modes[3] == "LOITER", modes
-            # engaging again takes the vehicles where they hover; vehicle 3 stays removed
+            modes = _wait_modes(gcs, {1: "LOITER", 3: "LOITER"})
+            assert modes[1] == "LOITER" and modes[3] == "LOITER", modes
+            # engaging again takes the vehicles where they hover; vehicle 1 stays removed
             for _ in range(10):
                 leader_command(leader, ENGAGE)
                 if _ack(leader, ENGAGE)[0] == mavutil.mavlink.MAV_RESULT_ACCEPTED:
                     break
                 time.sleep(0.3)
-            modes = _wait_modes(gcs, {2: "OFFBOARD", 3: "LOITER"}, timeout=10.0)
-            assert modes[2] == "OFFBOARD" and modes[3] == "LOITER", modes
-            worst = wait_for_slots(gcs, [1, 2], 3.0, 20.0)
+            modes = _wait_modes(gcs, {1: "LOITER", 3: "OFFBOARD"}, timeout=10.0)
+            assert modes[1] == "LOITER" and modes[3] == "OFFBOARD", modes
+            worst = wait_for_slots(gcs, [2, 3], 4.0, 20.0)
             assert max(worst[-10:]) <= 0.2
         finally:
             gcs.close()

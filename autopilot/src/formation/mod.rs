@@ -31,7 +31,9 @@ pub use avoidance::{Avoidance, SpatialGrid};
 pub use geometry::{FormationGeometry, SlotIndex};
 pub use layout::{ENTRY_CLIMB_SPEED, FrameAlign, Layout, LayoutInputs, Role, blend, entry_time};
 pub use path::{LeaderPath, SinusoidPath};
-pub use plan::{Formation, FormationChange, FormationEvent, FormationPlan, StartSchedule};
+pub use plan::{
+    Formation, FormationChange, FormationEvent, FormationPlan, StartSchedule, reassign,
+};
 pub use smoothstep::Quintic;
 pub use strategy::{anti_collision, placement};
 

@@ -433,8 +433,8 @@ const LEADER_CLEARANCE: f64 = 1.2;
 
 /// Keeps `members[0]` as leader and gives the followers the slots around it with the least
 /// total travel from where they are measured, among moves that do not pass through the
-/// leader.
-fn reassign(
+/// leader. Public for a formation (re)started around a leader vehicle flown elsewhere.
+pub fn reassign(
     geometry: &FormationGeometry,
     members: Vec<usize>,
     fixes: &[VehicleFix],

@@ -10,7 +10,7 @@ use super::leader_msgs::{
 use super::leader_params::FormParams;
 pub(super) use super::leader_requests::Purpose;
 use super::leader_requests::Requests;
-use crate::formation::{Formation, FormationGeometry, Reference, VehicleFix};
+use crate::formation::{Avoidance, Formation, FormationGeometry, Reference, VehicleFix};
 use crate::vehicle::FlightMode;
 use mavlink::dialects::common::{self as mav, MavMessage};
 use mavlink::{MavlinkReader, Message};
@@ -91,6 +91,8 @@ pub(super) struct Leader<R> {
     /// The leader vehicle is flown by someone else (engaged from a ground station): only
     /// the followers are streamed, their slots relative to its measured fix.
     pub free: bool,
+    /// A free leader's formation is to start again around a new leader vehicle.
+    pub restart: bool,
     pub next_action: usize,
     pub fixes: Vec<VehicleFix>,
     pub refs: Vec<Reference>,
@@ -114,7 +116,9 @@ impl<R: FnMut(String)> Leader<R> {
                 s.formation.layout().geometry,
                 FormParams::min_separation_of(&s.formation.plan().avoidance),
             ),
-            None => (cfg.geometry, 0.0),
+            // engaged from a ground station: the repulsion layer on by default, so a
+            // follower closing up never flies into a vehicle that left and holds
+            None => (cfg.geometry, Avoidance::default().min_separation),
         };
         let leader_index = scenario
             .as_ref()
@@ -146,6 +150,7 @@ impl<R: FnMut(String)> Leader<R> {
             streamed: vec![false; n],
             joining: vec![false; n],
             free: false,
+            restart: false,
             next_action: 0,
             fixes: Vec::with_capacity(n),
             refs: Vec::with_capacity(n),

@@ -9,7 +9,7 @@ use super::leader_msgs::setpoint;
 use super::leader_params::FormParams;
 use crate::formation::{
     Formation, FormationChange, FormationEvent, FormationPlan, LeaderPath, StartSchedule,
-    VehicleFix,
+    VehicleFix, reassign,
 };
 use crate::vehicle::FlightMode;
 use mavlink::dialects::common as mav;
@@ -40,6 +40,14 @@ pub fn free_formation(params: &FormParams, fixes: &[VehicleFix], order: &[usize]
     plan.avoidance = params.avoidance();
     plan.transition_time = FREE_TRANSITION;
     Formation::with_members(plan, order)
+}
+
+/// `fixes` seen from `frame`: positions and velocities relative to it.
+fn relative(fixes: &mut [VehicleFix], frame: &VehicleFix) {
+    for f in fixes {
+        f.position -= frame.position;
+        f.velocity -= frame.velocity;
+    }
 }
 
 impl<R: FnMut(String)> Leader<R> {
@@ -76,13 +84,26 @@ impl<R: FnMut(String)> Leader<R> {
     /// Streams every streamed vehicle its reference at formation time `t`; with `nudge`, a
     /// climb-rate wish of [`LIFT_NUDGE`] on top (before scenario time 0).
     async fn stream(&mut self, t: f64, nudge: bool) {
-        let Some(f) = self.formation.as_mut() else {
-            return;
-        };
         if self.fixes.len() != self.peers.len() {
             return;
         }
+        // A free leader's formation flies in the frame moving with the leader vehicle, so
+        // its transitions blend from points that move with it (the leader's path is not
+        // known): relative fixes in, world references out.
+        let frame = self.free_frame();
+        if let Some(l) = frame {
+            relative(&mut self.fixes, &l);
+        }
+        let Some(f) = self.formation.as_mut() else {
+            return;
+        };
         f.commands(t, &self.fixes, &mut self.refs);
+        if let Some(l) = frame {
+            for r in &mut self.refs {
+                r.position += l.position;
+                r.velocity += l.velocity;
+            }
+        }
         if nudge {
             for r in &mut self.refs {
                 r.velocity.z = r.velocity.z.min(-LIFT_NUDGE);
@@ -226,8 +247,13 @@ impl<R: FnMut(String)> Leader<R> {
                     }
                 }
                 self.drive().await;
-                if all && have {
-                    self.start_free(now).await;
+                if all && have && self.start_free(now).await {
+                    let text = format!(
+                        "formation: engaged, leader {}, {} followers",
+                        self.params.leader,
+                        self.streamed.iter().filter(|&&s| s).count()
+                    );
+                    self.say(crate::vehicle::Severity::Info, text).await;
                 }
             }
             Phase::Flying { t0 } => self.flying(now, t0, have).await,
@@ -277,36 +303,64 @@ impl<R: FnMut(String)> Leader<R> {
 
     /// Every member airborne: the followers blend into their slots around the leader
     /// vehicle, which is left to whoever flies it.
-    async fn start_free(&mut self, now: f64) {
+    /// The leader vehicle's fix when the formation flies around a free leader.
+    fn free_frame(&self) -> Option<VehicleFix> {
+        if !self.free {
+            return None;
+        }
+        let l = self.formation.as_ref()?.layout().members.first().copied()?;
+        self.fixes.get(l).copied()
+    }
+
+    /// (Re)starts the formation around the leader vehicle FORM_LEADER wherever it is flown:
+    /// the members blend from where they are into their slots (the chapter's staggered
+    /// start, in the leader vehicle's moving frame); the leader vehicle is left to whoever
+    /// flies it (put in Hold if the leader streamed it so far), the others are streamed.
+    /// `false` until every vehicle has a fix.
+    pub async fn start_free(&mut self, now: f64) -> bool {
+        if !self.world_fixes() {
+            return false;
+        }
         let leader = self.index_of(self.params.leader).unwrap_or(0);
         let mut order = vec![leader];
         order.extend(
             (0..self.members.len()).filter(|&i| i != leader && self.members.get(i) == Some(&true)),
         );
+        if let Some(l) = self.fixes.get(leader).copied() {
+            relative(&mut self.fixes, &l);
+        }
+        // slots with the least travel among moves that keep clear of the leader vehicle
+        let order = reassign(&self.params.geometry, order, &self.fixes, 0.0);
         self.formation = Some(free_formation(&self.params, &self.fixes, &order));
         self.free = true;
-        self.streamed.fill(false);
+        let was = std::mem::replace(&mut self.streamed, vec![false; self.members.len()]);
         for &i in order.iter().skip(1) {
             if let Some(s) = self.streamed.get_mut(i) {
                 *s = true;
             }
         }
         self.phase = Phase::Flying { t0: now };
+        self.world_fixes();
         // first setpoints before OFFBOARD is asked, as PX4 requires
         self.stream(0.0, false).await;
         for &i in order.iter().skip(1) {
-            self.request_mode(i, FlightMode::Offboard);
+            if was.get(i) != Some(&true) {
+                self.request_mode(i, FlightMode::Offboard);
+            }
+        }
+        if was.get(leader) == Some(&true) {
+            self.request_mode(leader, FlightMode::Hold);
         }
         self.drive().await;
-        let text = format!(
-            "formation: engaged, leader {}, {} followers",
-            self.params.leader,
-            order.len() - 1
-        );
-        self.say(crate::vehicle::Severity::Info, text).await;
+        true
     }
 
     async fn flying(&mut self, now: f64, t0: f64, have: bool) {
+        if self.restart {
+            // a new leader for a formation around a free leader vehicle
+            self.restart = !self.start_free(now).await;
+            return;
+        }
         let t = now - t0;
         if self.scenario.is_some() && !self.free {
             while let Some(a) = self
@@ -346,9 +400,12 @@ impl<R: FnMut(String)> Leader<R> {
             }
             match self.launch_step(i) {
                 Some(true) => {
-                    let Some(p) = self.fixes.get(i).map(|f| f.position) else {
+                    let Some(mut p) = self.fixes.get(i).map(|f| f.position) else {
                         continue;
                     };
+                    if let Some(l) = self.free_frame() {
+                        p -= l.position;
+                    }
                     if let Some(f) = self.formation.as_mut() {
                         f.park(i, p);
                         f.schedule(FormationEvent {

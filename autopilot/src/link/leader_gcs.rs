@@ -154,19 +154,13 @@ impl<R: FnMut(String)> Leader<R> {
                 let old = self.leader_index();
                 self.params.leader = id;
                 if self.formation.is_some() && old != Some(i) {
-                    self.change(FormationChange::Leader { vehicle: i });
                     if self.free {
-                        // the new leader is the user's to fly; the old one follows
-                        if let Some(s) = self.streamed.get_mut(i) {
-                            *s = false;
-                        }
-                        self.request_mode(i, FlightMode::Hold);
-                        if let Some(o) = old {
-                            if let Some(s) = self.streamed.get_mut(o) {
-                                *s = true;
-                            }
-                            self.request_mode(o, FlightMode::Offboard);
-                        }
+                        // around a leader vehicle flown by someone else: the formation
+                        // starts again around the new one, which is put in Hold for its
+                        // user to fly; the old one becomes a streamed follower
+                        self.restart = true;
+                    } else {
+                        self.change(FormationChange::Leader { vehicle: i });
                     }
                 }
             }
