@@ -1,7 +1,8 @@
 //! The crew that flies the vehicles' part of each step on several threads.
 //!
 //! The vehicles are cut into small chunks, and every step each thread claims chunks until
-//! none is left, the calling thread included. The calling thread therefore never waits for
+//! none is left, the calling thread included: first from its own contiguous group (so a
+//! vehicle's state stays in one core's cache from step to step), then from the others'. The calling thread therefore never waits for
 //! a thread that has not shown up (on a shared machine a worker is often descheduled for a
 //! whole time slice): it flies the remaining chunks itself and waits only for chunks
 //! already being flown. A pool that hands each thread a fixed share and joins them all
@@ -29,9 +30,12 @@ pub(super) struct Crew<'j, T, S> {
     chunks: Vec<Mutex<Vec<T>>>,
     chunk_len: usize,
     step: RwLock<S>,
-    /// Step number (high 32 bits) and next unclaimed chunk (low 32 bits), one word so a
-    /// thread still looking at an earlier step can never claim a chunk of this one.
-    claim: AtomicU64,
+    /// Per group of chunks (one group per thread): step number (high 32 bits) and next
+    /// unclaimed chunk of the group (low 32 bits), one word so a thread still looking at an
+    /// earlier step can never claim a chunk of this one.
+    claims: Vec<AtomicU64>,
+    /// Chunks per group.
+    group_len: usize,
     done: AtomicUsize,
     sleep: (Mutex<()>, Condvar),
     sleepers: AtomicUsize,
@@ -63,6 +67,7 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
         } else {
             items.len().div_ceil(threads * 8).max(8)
         };
+        let group_len = items.len().div_ceil(chunk_len).div_ceil(threads).max(1);
         let mut chunks = Vec::new();
         let mut items = items.into_iter().peekable();
         while items.peek().is_some() {
@@ -73,7 +78,8 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
             chunks,
             chunk_len,
             step: RwLock::new(step),
-            claim: AtomicU64::new(0),
+            claims: (0..threads).map(|_| AtomicU64::new(0)).collect(),
+            group_len,
             done: AtomicUsize::new(0),
             sleep: (Mutex::new(()), Condvar::new()),
             sleepers: AtomicUsize::new(0),
@@ -81,8 +87,9 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
             panicked: AtomicBool::new(false),
         };
         std::thread::scope(|scope| {
-            for _ in 1..threads {
-                scope.spawn(|| crew.work());
+            for me in 1..threads {
+                let crew = &crew;
+                scope.spawn(move || crew.work(me));
             }
             let _stop = StopOnDrop(&crew);
             body(&crew)
@@ -126,13 +133,16 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
     /// If a worker panicked in the job.
     pub(super) fn step(&self) {
         self.done.store(0, Ordering::Relaxed);
-        let number = (self.claim.load(Ordering::Relaxed) >> 32) + 1;
-        self.claim.store(number << 32, Ordering::SeqCst);
+        let number = (self.claims[0].load(Ordering::Relaxed) >> 32) + 1;
+        // Group 0 last: a worker that sees the new step there sees it in every group.
+        for claim in self.claims.iter().rev() {
+            claim.store(number << 32, Ordering::SeqCst);
+        }
         if self.sleepers.load(Ordering::SeqCst) > 0 {
             let _g = lock(&self.sleep.0);
             self.sleep.1.notify_all();
         }
-        self.fly(number);
+        self.fly(number, 0);
         let mut spins = 0u32;
         while self.done.load(Ordering::Acquire) < self.chunks.len() {
             assert!(
@@ -148,34 +158,39 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
         }
     }
 
-    /// Claims and flies chunks of step `number` until none is left.
-    fn fly(&self, number: u64) {
-        loop {
-            let v = self.claim.load(Ordering::Acquire);
-            let next = (v & u64::from(u32::MAX)) as usize;
-            if v >> 32 != number || next >= self.chunks.len() {
-                return;
-            }
-            if self
-                .claim
-                .compare_exchange_weak(v, v + 1, Ordering::AcqRel, Ordering::Acquire)
-                .is_err()
-            {
-                continue;
-            }
-            {
-                let step = self.step_ref();
-                let mut chunk = lock(&self.chunks[next]);
-                for (k, item) in chunk.iter_mut().enumerate() {
-                    (self.job)(item, next * self.chunk_len + k, &step);
+    /// Claims and flies chunks of step `number` until none is left, thread `me`'s own
+    /// group first.
+    fn fly(&self, number: u64, me: usize) {
+        let groups = self.claims.len();
+        for g in (0..groups).map(|k| (me + k) % groups) {
+            let claim = &self.claims[g];
+            loop {
+                let v = claim.load(Ordering::Acquire);
+                let chunk = g * self.group_len + (v & u64::from(u32::MAX)) as usize;
+                let end = ((g + 1) * self.group_len).min(self.chunks.len());
+                if v >> 32 != number || chunk >= end {
+                    break;
                 }
+                if claim
+                    .compare_exchange_weak(v, v + 1, Ordering::AcqRel, Ordering::Acquire)
+                    .is_err()
+                {
+                    continue;
+                }
+                {
+                    let step = self.step_ref();
+                    let mut items = lock(&self.chunks[chunk]);
+                    for (k, item) in items.iter_mut().enumerate() {
+                        (self.job)(item, chunk * self.chunk_len + k, &step);
+                    }
+                }
+                self.done.fetch_add(1, Ordering::Release);
             }
-            self.done.fetch_add(1, Ordering::Release);
         }
     }
 
     /// A worker: waits for each step and flies what it can claim of it.
-    fn work(&self) {
+    fn work(&self, me: usize) {
         let _flag = PanicFlag(self);
         let mut seen = 0;
         loop {
@@ -184,7 +199,7 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
                 if self.stop.load(Ordering::Acquire) {
                     return;
                 }
-                let number = self.claim.load(Ordering::Acquire) >> 32;
+                let number = self.claims[0].load(Ordering::Acquire) >> 32;
                 if number != seen {
                     break number;
                 }
@@ -200,7 +215,7 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
                 let g = lock(&self.sleep.0);
                 self.sleepers.fetch_add(1, Ordering::SeqCst);
                 // Checked again under the lock the stepping thread notifies under.
-                if self.claim.load(Ordering::SeqCst) >> 32 == seen
+                if self.claims[0].load(Ordering::SeqCst) >> 32 == seen
                     && !self.stop.load(Ordering::Acquire)
                 {
                     drop(self.sleep.1.wait(g).unwrap_or_else(|p| p.into_inner()));
@@ -209,7 +224,7 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
                 spins = 0;
             };
             seen = number;
-            self.fly(number);
+            self.fly(number, me);
         }
     }
 }
