@@ -1,5 +1,5 @@
 //! Issue 4's large formation and in-flight reconfiguration, flown headless with the default
-//! tuning: nobody tumbles, nobody comes within 1 m of anybody.
+//! tuning: nobody tumbles, nobody comes within 1 m of anybody, the separations settle.
 
 use sitl_plant::harness::{MemorySink, NoClock, RunOptions, Summary, builtin, run};
 
@@ -31,39 +31,58 @@ fn assert_no_tumble(s: &Summary) {
     }
 }
 
+/// No pair ever closer than 1 m (the closest approach is only recorded inside the 2.5 m
+/// watch range: none recorded is farther still).
+fn assert_no_near_miss(s: &Summary) {
+    if let Some(closest) = s.closest_approach {
+        assert!(
+            closest.distance >= 1.0,
+            "{}: vehicles {:?} came {:.3} m close at {:.2} s",
+            s.scenario,
+            closest.pair,
+            closest.distance,
+            closest.t
+        );
+    }
+}
+
 #[test]
 fn a_hundred_vehicles_fly_the_paper_path_without_coming_within_a_metre() {
     let s = fly("formation", Some(100));
     assert_no_tumble(&s);
-    let closest = s
-        .closest_approach
-        .expect("neighbours at 3 m are within the 2.5 m watch range at some point");
-    assert!(
-        closest.distance >= 1.0,
-        "vehicles {:?} came {:.3} m close at {:.2} s",
-        closest.pair,
-        closest.distance,
-        closest.t
-    );
-    // every lattice edge of the 100-vehicle triangle is scored
+    assert_no_near_miss(&s);
+    // every lattice edge of the 100-vehicle triangle is scored, over the last 2 s
     assert_eq!(s.separations.len(), 259);
+    assert_eq!(s.metric_window[1] - s.metric_window[0], 2.0);
+    for p in &s.separations {
+        assert!(
+            p.error.max <= 0.2,
+            "pair {:?}: {:.3} m off {} m in the last 2 s",
+            p.pair,
+            p.error.max,
+            p.nominal
+        );
+    }
 }
 
 #[test]
 fn reconfiguration_hands_over_the_lead_and_widens_without_a_near_miss() {
     let s = fly("reconfigure", None);
     assert_no_tumble(&s);
-    let closest = s
-        .closest_approach
-        .expect("the handover brings vehicles within 2.5 m");
     assert!(
-        closest.distance >= 1.0,
-        "vehicles {:?} came {:.3} m close at {:.2} s",
-        closest.pair,
-        closest.distance,
-        closest.t
+        s.closest_approach.is_some(),
+        "the handover brings vehicles within 2.5 m"
     );
+    assert_no_near_miss(&s);
     assert_eq!(s.layout_changes.len(), 2);
+    // the spacing change at 8 s settles within 3 s (the 6 s handover is overtaken by it 2 s
+    // later, before it can be judged)
+    let widen = &s.layout_changes[1];
+    assert!(
+        widen.settled && widen.separations_settle_s <= 3.0,
+        "the 4 m spacing took {:.2} s to settle",
+        widen.separations_settle_s
+    );
     // by the end, every separation is within 0.2 m of the new 4 m spacing
     let last = s.layout_changes.last().unwrap();
     assert!(

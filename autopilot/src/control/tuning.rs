@@ -203,10 +203,77 @@ impl Tuning {
     }
 }
 
+impl Tuning {
+    /// The second search (`tuning_search` from [`Tuning::searched`], seeds 11–15), scored on
+    /// issue 3's single-vehicle figures and issue 4's at once: the `paper` flight with and
+    /// without the fault, mass and inertia ±20 %, Dryden seeds, and with the two
+    /// feed-forwards it added (Ω̇_d in the rotor loop, dv̂/dt in the thrust-direction
+    /// reference). Compared with [`Tuning::searched`] the thrust-direction reference is slow
+    /// (k_r 5 s⁻¹) but jerk-limited at what the rotors can slew (≈ 190 rad/s³), and follows
+    /// a gust the translation observer has estimated through the dv̂/dt feed-forward instead:
+    /// that is what lets the vehicles ride out take-off through the surface layer with
+    /// turbulence, and a lighter airframe, without a tumble. Rounded to four digits; the ∫ε zone
+    /// (not searched) narrowed by hand.
+    pub fn formation_search() -> Self {
+        let mut t = Self::searched();
+        let tr = &mut t.translation;
+        tr.omega_xy = 0.6603;
+        tr.omega_z = 1.014;
+        tr.observer_xy = SmdoParams {
+            rho: 9.037,
+            beta: 115.8,
+            tau: 0.002_39,
+        };
+        tr.observer_z = tr.observer_xy;
+        tr.tilt_max = 0.4449;
+        // the observer already removes steady disturbances: an ∫ε that only integrates the last
+        // 5 cm does not wind up on the way to a step and leave a slow tail after it
+        tr.integral.zone = 0.05;
+        t.attitude_reference = AttitudeReferenceTuning {
+            k_r: 5.094,
+            k_w: 16.22,
+            rate_max: 2.024,
+            accel_max: 8.14,
+            jerk_max: 192.8,
+            rate_feed_forward: true,
+            disturbance_feed_forward: 0.478,
+            disturbance_feed_forward_tau: 0.024_63,
+        };
+        let a = &mut t.attitude;
+        a.omega_tilt = 5.772;
+        a.omega_yaw = 1.053;
+        a.observer_tilt = SmdoParams {
+            rho: 84.27,
+            beta: 4.002,
+            tau: 0.004_16,
+        };
+        a.alpha_max = 18.71;
+        let r = &mut t.rotor;
+        r.omega = 9.889;
+        r.observer = SmdoParams {
+            rho: 1585.0,
+            beta: 385.8,
+            tau: 0.012_46,
+        };
+        r.effectiveness_time_constant = 0.7363;
+        r.speed_feed_forward = 0.1792;
+        r.speed_feed_forward_tau = 0.013_31;
+        t.position_reference.limits = JerkLimits {
+            k: 3.87,
+            k_v: 5.778,
+            speed: 3.051,
+            accel: 2.257,
+            jerk: 60.23,
+        };
+        t.allocation.yaw_give = 0.0;
+        t
+    }
+}
+
 impl Default for Tuning {
-    /// [`Tuning::searched`]: the one tuning every scenario flies.
+    /// [`Tuning::formation_search`]: the one tuning every scenario flies.
     fn default() -> Self {
-        Self::searched()
+        Self::formation_search()
     }
 }
 

@@ -110,8 +110,8 @@ impl Layout {
                     }
                     .vehicle()];
                     let mut r = anti_collision(
-                        &inp.fixes[front],
-                        &inp.fixes[lateral],
+                        &settled_fix(&inp.fixes[front], &out[front]),
+                        &settled_fix(&inp.fixes[lateral], &out[lateral]),
                         turn * self.geometry.left_step(),
                         self.geometry.spacing,
                         leader,
@@ -143,6 +143,30 @@ impl Layout {
         }
     }
 }
+
+/// Where an Anti-Collision follower takes a neighbour to be: its command, moved by how far
+/// the neighbour actually is from it beyond [`ANTI_COLLISION_DEADBAND`].
+///
+/// Trilaterating from the bare measured positions makes every row inherit the tracking error
+/// of the rows ahead and add its own, so down a deep triangle the errors add up (string
+/// instability). Small tracking errors are left to each vehicle's own loop; a neighbour that
+/// is really off its slot (a fault, a gust it cannot hold) still moves the follower's slot.
+fn settled_fix(measured: &VehicleFix, command: &Reference) -> VehicleFix {
+    let off = measured.position - command.position;
+    let n = off.norm();
+    let beyond = if n > ANTI_COLLISION_DEADBAND {
+        off * ((n - ANTI_COLLISION_DEADBAND) / n)
+    } else {
+        Vector3::zeros()
+    };
+    VehicleFix {
+        position: command.position + beyond,
+        velocity: measured.velocity,
+    }
+}
+
+/// A neighbour's tracking error an Anti-Collision follower ignores, m.
+pub const ANTI_COLLISION_DEADBAND: f64 = 0.25;
 
 /// How far an Anti-Collision slot may move from its leader-relative place to keep its
 /// distance from the neighbours it follows, m.

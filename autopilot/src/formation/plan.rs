@@ -26,12 +26,15 @@ pub struct StartSchedule {
 }
 
 impl Default for StartSchedule {
-    /// The chapter's holds; blend durations from the tuning recipe (§8.2).
+    /// The chapter's holds. Placement's blend is the formation search's
+    /// (`Tuning::formation_search`); Anti-Collision's stays at the recipe's 3.82 s (§8.2): the
+    /// search's shorter one had follower 2 catch up at 5.7 m/s, more than a vehicle accepts in
+    /// OFFBOARD (5 m/s).
     fn default() -> Self {
         StartSchedule {
             placement_hold: 1.0,
             anti_collision_hold: 2.0,
-            placement_blend: 2.93,
+            placement_blend: 2.595,
             anti_collision_blend: 3.82,
         }
     }
@@ -79,7 +82,7 @@ const CATCH_UP_SPEED: f64 = 6.0;
 /// The largest acceleration, relative to the formation, a transition asks of a vehicle, m/s².
 /// Measured on `reconfigure`: at 1.5 and 2.8 m/s² the default tuning's slow translation loop
 /// fell metres behind and vehicles tumbled; at 1 m/s² they keep up.
-const CATCH_UP_ACCEL: f64 = 1.0;
+const CATCH_UP_ACCEL: f64 = 4.0;
 
 /// A whole formation flight, as data.
 #[derive(Debug, Clone, PartialEq)]

@@ -84,11 +84,16 @@ fn commands_are_invariant_to_a_common_translation() {
     let (mut a, mut b) = (Vec::new(), Vec::new());
     Formation::new(p.clone()).commands(8.0, &fixes, &mut a);
     Formation::new(p).commands(8.0, &moved, &mut b);
-    // followers move with everyone; the leader's path does not
-    for i in 1..6 {
+    // followers move with everyone; the leader's path does not. Placement (vehicle 1) is
+    // exactly translation-invariant; an Anti-Collision follower discounts the first
+    // ANTI_COLLISION_DEADBAND of a neighbour's departure from its command (here the leader's,
+    // 7.7 m off its path), so it moves with everyone to within that.
+    assert!((b[1].position - a[1].position - shift).norm() < 1e-9);
+    for i in 2..6 {
+        let miss = (b[i].position - a[i].position - shift).norm();
         assert!(
-            (b[i].position - a[i].position - shift).norm() < 1e-9,
-            "vehicle {i}"
+            miss <= layout::ANTI_COLLISION_DEADBAND + 1e-9,
+            "vehicle {i}: {miss} m"
         );
     }
 }
@@ -261,4 +266,37 @@ fn path_tangent_slots_turn_with_the_track() {
     // follower 1's slot is behind the leader along its heading
     let along = back.x * heading.cos() + back.y * heading.sin();
     assert!((along + FormationGeometry::default().along_track()).abs() < 1e-9);
+}
+
+/// Anti-Collision ignores a neighbour's small tracking error (so errors do not add up down a
+/// deep triangle) and still makes room for one that is really off its slot.
+#[test]
+fn anti_collision_follows_a_neighbour_only_beyond_the_deadband() {
+    let p = plan(3);
+    let t = 8.0;
+    let pass = |fixes: &[VehicleFix]| {
+        let mut out = Vec::new();
+        Formation::new(p.clone()).commands(t, fixes, &mut out);
+        out.iter()
+            .map(|r| VehicleFix {
+                position: r.position,
+                velocity: r.velocity,
+            })
+            .collect::<Vec<_>>()
+    };
+    // everyone where the formation wants them: the leader on its path, the slots around it
+    let zero = VehicleFix {
+        position: Vector3::zeros(),
+        velocity: Vector3::zeros(),
+    };
+    let on_slot = pass(&pass(&[zero; 3]));
+    let follower_2_moves = |f1_off: Vector3<f64>| {
+        let mut fixes = on_slot.clone();
+        fixes[1].position += f1_off;
+        (pass(&fixes)[2].position - pass(&on_slot)[2].position).norm()
+    };
+    // follower 1 is 0.2 m off its slot: follower 2 stays put
+    assert!(follower_2_moves(Vector3::new(0.0, 0.2, 0.0)) < 1e-9);
+    // 1 m off, towards follower 2: follower 2 makes room
+    assert!(follower_2_moves(Vector3::new(0.0, 1.0, 0.0)) > 0.3);
 }

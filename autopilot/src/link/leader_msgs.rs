@@ -109,6 +109,21 @@ pub fn param_set(system: u8, name: &str, value: ParamValue) -> MavMessage {
     })
 }
 
+/// The velocity feed-forward kept just inside what a vehicle accepts in OFFBOARD (it refuses
+/// a setpoint beyond 5 m/s horizontal or 3 m/s vertical, and keeps flying the previous one):
+/// a deep row's catch-up may ask a little more for a moment, and the position still leads.
+fn within_follower_limits(v: Vector3<f64>) -> Vector3<f64> {
+    const MARGIN: f64 = 0.98;
+    let h = v.xy().norm();
+    let scale = if h > MARGIN * crate::vehicle::MAX_SPEED {
+        MARGIN * crate::vehicle::MAX_SPEED / h
+    } else {
+        1.0
+    };
+    let climb = MARGIN * crate::vehicle::MAX_CLIMB;
+    Vector3::new(v.x * scale, v.y * scale, v.z.clamp(-climb, climb))
+}
+
 /// SET_POSITION_TARGET_LOCAL_NED of the world-frame reference `r` for vehicle `system`,
 /// whose local frame starts at `origin` (world NED): the vehicle only knows its own frame.
 pub fn setpoint(
@@ -119,14 +134,15 @@ pub fn setpoint(
     origin: &Vector3<f64>,
 ) -> MavMessage {
     let p = r.position - origin;
+    let v = within_follower_limits(r.velocity);
     MavMessage::SET_POSITION_TARGET_LOCAL_NED(mav::SET_POSITION_TARGET_LOCAL_NED_DATA {
         time_boot_ms,
         x: p.x as f32,
         y: p.y as f32,
         z: p.z as f32,
-        vx: r.velocity.x as f32,
-        vy: r.velocity.y as f32,
-        vz: r.velocity.z as f32,
+        vx: v.x as f32,
+        vy: v.y as f32,
+        vz: v.z as f32,
         afx: r.acceleration.x as f32,
         afy: r.acceleration.y as f32,
         afz: r.acceleration.z as f32,
@@ -186,6 +202,26 @@ mod tests {
         assert!((s.x - 6.5).abs() < 1e-6 && (s.y - 0.4).abs() < 1e-6 && s.z == -2.0);
         assert_eq!((s.vx, s.afy, s.target_system), (1.0, 0.5, 2));
         assert_eq!(s.type_mask.bits(), 1 << 11);
+    }
+
+    /// A catch-up a little faster than a follower accepts is sent at its limits instead of
+    /// being refused by it (direction kept).
+    #[test]
+    fn a_setpoint_never_asks_more_than_a_follower_accepts() {
+        let r = Reference {
+            position: Vector3::zeros(),
+            velocity: Vector3::new(4.8, 1.8, -3.5),
+            acceleration: Vector3::zeros(),
+        };
+        let MavMessage::SET_POSITION_TARGET_LOCAL_NED(s) =
+            setpoint(2, 0, &r, 0.0, &Vector3::zeros())
+        else {
+            panic!("a setpoint")
+        };
+        let h = f64::from(s.vx).hypot(f64::from(s.vy));
+        assert!(h <= crate::vehicle::MAX_SPEED && h > 0.97 * crate::vehicle::MAX_SPEED);
+        assert!((f64::from(s.vy) / f64::from(s.vx) - 1.8 / 4.8).abs() < 1e-6);
+        assert!(f64::from(s.vz).abs() <= crate::vehicle::MAX_CLIMB);
     }
 
     #[test]

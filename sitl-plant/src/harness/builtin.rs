@@ -182,7 +182,7 @@ fn formation_commands(
         path: LeaderPath::Sinusoid(path),
         schedule: StartSchedule::default(),
         events,
-        transition_time: 3.0,
+        transition_time: 2.0,
         frame: FrameAlign::World,
         avoidance,
     }
