@@ -12,9 +12,11 @@
 
 use super::leader_core::Leader;
 use super::leader_msgs::ParamValue;
+use super::signing::Signing;
 use crate::formation::{Formation, FormationGeometry};
 use crate::vehicle::TangentPlane;
 use std::net::SocketAddr;
+use std::sync::Arc;
 use std::time::Duration;
 use tokio::net::UdpSocket;
 use tokio::sync::watch;
@@ -99,6 +101,9 @@ pub struct LeaderConfig {
     pub scenario: Option<ScenarioFlight>,
     /// Without a scenario: engage at once, as if a ground station had asked.
     pub engage: bool,
+    /// The swarm's signing (the vehicles' own, shared): with a key, every frame the leader
+    /// sends is signed and only frames signed with it are read; [`Signing::off`] otherwise.
+    pub signing: Arc<Signing>,
 }
 
 /// Why the leader could not fly.

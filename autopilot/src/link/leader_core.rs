@@ -5,7 +5,8 @@
 use super::frames::command_header;
 use super::leader::{LeaderAction, LeaderConfig, ScenarioFlight};
 use super::leader_msgs::{
-    Framer, LEADER_SYSTEM, command_long, heartbeat, local_fix, local_origin, param_set,
+    Framer, GCS_LINK, LEADER_SYSTEM, command_long, heartbeat, local_fix, local_origin, param_set,
+    vehicle_link,
 };
 use super::leader_params::FormParams;
 pub(super) use super::leader_requests::Purpose;
@@ -131,6 +132,7 @@ impl<R: FnMut(String)> Leader<R> {
             enabled: scenario.is_some(),
         };
         let engage = cfg.engage && scenario.is_none();
+        let framer = Framer::signed(cfg.signing.clone());
         let mut leader = Leader {
             phase: if scenario.is_some() {
                 Phase::Setup
@@ -139,7 +141,7 @@ impl<R: FnMut(String)> Leader<R> {
             },
             cfg,
             socket,
-            framer: Framer::default(),
+            framer,
             peers: vec![Peer::default(); n],
             clock: None,
             cmds: Requests::default(),
@@ -188,7 +190,7 @@ impl<R: FnMut(String)> Leader<R> {
     }
 
     pub async fn send(&mut self, vehicle: usize, msg: &MavMessage) {
-        let f = self.framer.frame(msg);
+        let f = self.framer.frame(msg, vehicle_link(vehicle));
         if let Some(addr) = self.cfg.vehicles.get(vehicle).copied()
             && let Err(e) = self.socket.send_to(&f, addr).await
         {
@@ -204,6 +206,15 @@ impl<R: FnMut(String)> Leader<R> {
             let Ok(raw) = reader.read_any_raw_message::<MavMessage>() else {
                 break;
             };
+            let whole: &[u8] = match &raw {
+                mavlink::MAVLinkMessageRaw::V2(r) => r.raw_bytes(),
+                mavlink::MAVLinkMessageRaw::V1(_) => &[],
+            };
+            // with the swarm's key, only frames signed with it are read (vehicles' and
+            // ground stations' alike), before anything in them is trusted
+            if !self.framer.verify(whole) {
+                continue;
+            }
             let Ok(sys) = u8::try_from(raw.system_id()) else {
                 continue;
             };
@@ -378,7 +389,7 @@ impl<R: FnMut(String)> Leader<R> {
     /// Once a second: the heartbeat to every vehicle and ground station, the telemetry the
     /// leader needs while it flies, forgotten ground stations and answered commands.
     pub async fn housekeeping(&mut self) {
-        let hb = self.framer.frame(&heartbeat());
+        let hb = self.framer.frame(&heartbeat(), GCS_LINK);
         self.gcs.retain(|(_, at)| at.elapsed() < GCS_TIMEOUT);
         for to in self.gcs_targets() {
             let _ = self.socket.send_to(&hb, to).await;

@@ -4,7 +4,7 @@
 
 use super::leader_cmds::{FormCommand, parse};
 use super::leader_core::{Leader, Phase};
-use super::leader_msgs::LEADER_SYSTEM;
+use super::leader_msgs::{GCS_LINK, LEADER_SYSTEM};
 use super::leader_params::{FORM_PARAM_COUNT, FormParam, FormParamError, FormParams};
 use super::outbound::{param_value, status_text};
 use crate::formation::FormationChange;
@@ -204,7 +204,7 @@ impl<R: FnMut(String)> Leader<R> {
     }
 
     async fn reply(&mut self, to: SocketAddr, msg: &MavMessage) {
-        let f = self.framer.frame(msg);
+        let f = self.framer.frame(msg, GCS_LINK);
         let _ = self.socket.send_to(&f, to).await;
     }
 

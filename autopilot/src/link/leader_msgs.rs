@@ -4,10 +4,12 @@
 //! Kept apart from the async shell so every conversion is unit-tested.
 
 use super::frames::{encode, raw_v2};
+use super::signing::{Signing, clock_now};
 use crate::formation::Reference;
 use crate::vehicle::{Geodetic, TangentPlane};
 use mavlink::dialects::common::{self as mav, MavMessage};
 use nalgebra::Vector3;
+use std::sync::Arc;
 
 /// The formation leader's MAVLink system id (DESIGN.md §5).
 pub const LEADER_SYSTEM: u8 = 250;
@@ -19,17 +21,42 @@ const VEHICLE_COMPONENT: u8 = 1;
 /// yaw rate ignored (bit 11), so the vehicle flies the formation's full kinematic reference.
 const SETPOINT_MASK: u16 = 1 << 11;
 
-/// Frames from the leader, numbered in sequence.
+/// Signing link id of the leader's frames to ground stations. Its frames to vehicle i go
+/// on link id i mod 255 ([`vehicle_link`]): the vehicles' endpoints share one replay table
+/// keyed by (link id, system, component), and frames sent to different vehicle sockets may
+/// be read out of order, so each vehicle's channel is a stream of its own.
+pub const GCS_LINK: u8 = 255;
+
+/// Signing link id of the leader's channel to vehicle `index` (see [`GCS_LINK`]).
+pub fn vehicle_link(index: usize) -> u8 {
+    (index % usize::from(GCS_LINK)) as u8
+}
+
+/// Frames from the leader, numbered in sequence and signed with the swarm's key when it
+/// has one (the vehicles' [`Signing`], so one timestamp for the whole swarm).
 #[derive(Debug, Default)]
 pub struct Framer {
     seq: u8,
+    signing: Arc<Signing>,
 }
 
 impl Framer {
-    /// `msg` as a MAVLink 2 frame from the leader.
-    pub fn frame(&mut self, msg: &MavMessage) -> Vec<u8> {
+    /// Frames signed with `signing` (unsigned while it has no key).
+    pub fn signed(signing: Arc<Signing>) -> Self {
+        Framer { seq: 0, signing }
+    }
+
+    /// `msg` as a MAVLink 2 frame from the leader on signing link `link`.
+    pub fn frame(&mut self, msg: &MavMessage, link: u8) -> Vec<u8> {
         self.seq = self.seq.wrapping_add(1);
-        encode(LEADER_SYSTEM, LEADER_COMPONENT, self.seq, msg)
+        let f = encode(LEADER_SYSTEM, LEADER_COMPONENT, self.seq, msg);
+        self.signing.seal(&f, link)
+    }
+
+    /// Whether a received frame (whole, signature included; empty for MAVLink 1) may be
+    /// read: always without a key, with one only if signed with it and fresh.
+    pub fn verify(&self, whole: &[u8]) -> bool {
+        self.signing.verify(whole, clock_now())
     }
 
     /// COMMAND_ACK UNSUPPORTED of `command`, an id the dialect does not even know, to
@@ -40,14 +67,15 @@ impl Framer {
         self.seq = self.seq.wrapping_add(1);
         let [lo, hi] = command.to_le_bytes();
         let payload = [lo, hi, UNSUPPORTED, 0, 0, 0, 0, 0, target.0, target.1];
-        raw_v2(
+        let f = raw_v2(
             LEADER_SYSTEM,
             LEADER_COMPONENT,
             self.seq,
             COMMAND_ACK.0,
             COMMAND_ACK.1,
             &payload,
-        )
+        );
+        self.signing.seal(&f, GCS_LINK)
     }
 }
 
@@ -191,7 +219,7 @@ mod tests {
             acceleration: Vector3::new(0.0, 0.5, 0.0),
         };
         let origin = Vector3::new(-1.5, 2.6, 0.0);
-        let f = Framer::default().frame(&setpoint(2, 10, &r, 0.0, &origin));
+        let f = Framer::default().frame(&setpoint(2, 10, &r, 0.0, &origin), vehicle_link(1));
         let (h, m) = MavlinkReader::new(&f[..])
             .read_any_message::<MavMessage>()
             .unwrap();
@@ -242,6 +270,55 @@ mod tests {
         assert!((o - Vector3::new(2.0, -2.0, 0.0)).norm() < 0.02, "{o}");
         let bad = mav::HOME_POSITION_DATA { x: f32::NAN, ..h };
         assert!(local_origin(&bad, &plane).is_none());
+    }
+
+    /// With the swarm's key, what the leader streams a vehicle is read by the vehicle's
+    /// verifier (the same one its endpoints run); without the key, or with another one,
+    /// it is dropped, and the leader drops a vehicle's unsigned telemetry.
+    #[test]
+    fn a_signed_leader_frame_verifies_with_the_vehicles_verifier() {
+        use crate::link::inbound::{Decoded, decode_datagram_with};
+        let keyed = |k: u8| {
+            let s = Signing::off();
+            s.set_key([k; 32], clock_now());
+            Arc::new(s)
+        };
+        let mut leader = Framer::signed(keyed(7));
+        let r = Reference {
+            position: Vector3::new(1.0, 2.0, -3.0),
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+        };
+        let sp = setpoint(2, 10, &r, 0.0, &Vector3::zeros());
+        let read_by = |vehicle: &Signing, f: &[u8]| {
+            decode_datagram_with(f, 2, &mut |w| vehicle.verify(w, clock_now()))
+        };
+        let vehicle = keyed(7);
+        for link in [vehicle_link(0), vehicle_link(1), GCS_LINK] {
+            let f = leader.frame(&sp, link);
+            assert_eq!(f.get(2).map(|b| b & 1), Some(1), "signed flag");
+            let got = read_by(&vehicle, &f);
+            assert_eq!(got.len(), 1, "link {link}");
+            assert_eq!((got[0].system, got[0].component), (250, 191));
+            assert!(matches!(
+                &got[0].decoded,
+                Decoded::Message(m) if matches!(**m, MavMessage::SET_POSITION_TARGET_LOCAL_NED(_))
+            ));
+            // a replay of the same frame is refused
+            assert!(read_by(&vehicle, &f).is_empty());
+        }
+        let f = leader.frame(&sp, vehicle_link(0));
+        assert!(read_by(&keyed(8), &f).is_empty(), "another key");
+        let unsigned = Framer::default().frame(&sp, vehicle_link(0));
+        assert!(read_by(&vehicle, &unsigned).is_empty(), "unsigned");
+        // the leader's side: a vehicle's unsigned frame is not read, a signed one is
+        let telemetry = encode(2, 1, 5, &heartbeat());
+        assert!(!leader.verify(&telemetry));
+        assert!(leader.verify(&vehicle.seal(&telemetry, 1)));
+        assert!(
+            Framer::default().verify(&telemetry),
+            "no key: everything read"
+        );
     }
 
     #[test]

@@ -4,29 +4,18 @@
 
 use super::endpoint::Endpoint;
 use super::rates::LinkKind;
-use super::signing::clock_now;
 use crate::vehicle::Severity;
-use mavlink::Message;
-use mavlink::dialects::common::{MavMessage, SETUP_SIGNING_DATA};
+use mavlink::dialects::common::SETUP_SIGNING_DATA;
 use std::net::SocketAddr;
 
 impl Endpoint {
     /// `f` signed with the swarm key (unchanged without one).
     pub(super) fn seal(&self, f: &[u8]) -> Vec<u8> {
-        if !self.cfg.signing.active() {
-            return f.to_vec();
-        }
-        let id = match f.get(7..10) {
-            Some([a, b, c]) => u32::from_le_bytes([*a, *b, *c, 0]),
-            _ => return f.to_vec(),
-        };
         let link = match self.cfg.kind {
             LinkKind::Api => 0,
             LinkKind::Gcs => 1,
         };
-        self.cfg
-            .signing
-            .sign(f, link, clock_now(), MavMessage::extra_crc(id))
+        self.cfg.signing.seal(f, link)
     }
 
     /// SETUP_SIGNING from `from`: a new key for the swarm, or a refusal saying why.

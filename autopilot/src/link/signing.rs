@@ -16,6 +16,8 @@
 //! - SETUP_SIGNING replaces the key (all zeros: signing off) if it comes from loopback to
 //!   a disarmed vehicle (checked by the endpoint).
 
+use mavlink::Message;
+use mavlink::dialects::common::MavMessage;
 use sha2::{Digest, Sha256};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -183,6 +185,20 @@ impl Signing {
         let sig = sha48(&key, &f);
         f.extend_from_slice(&sig);
         f
+    }
+
+    /// `frame` (an unsigned MAVLink 2 frame from the encoder) signed on `link_id` now, its
+    /// CRC extra looked up from its message id: what every sender of the swarm (vehicle
+    /// endpoints and the formation leader) puts on the wire. Unchanged without a key.
+    pub fn seal(&self, frame: &[u8], link_id: u8) -> Vec<u8> {
+        if !self.active() {
+            return frame.to_vec();
+        }
+        let id = match frame.get(7..10) {
+            Some([a, b, c]) => u32::from_le_bytes([*a, *b, *c, 0]),
+            _ => return frame.to_vec(),
+        };
+        self.sign(frame, link_id, clock_now(), MavMessage::extra_crc(id))
     }
 
     /// Whether `frame` (one whole frame, signature included) may be read: always without a

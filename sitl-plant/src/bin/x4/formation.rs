@@ -6,9 +6,11 @@ use crate::CliError;
 use anyhow::Context;
 use autopilot::formation::FormationGeometry;
 use autopilot::link::leader::{LEADER_PORT, LeaderConfig, bind_leader, fly};
+use autopilot::link::signing::Signing;
 use autopilot::vehicle::TangentPlane;
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
+use std::sync::Arc;
 
 /// Arguments of `x4 formation`.
 #[derive(clap::Args, Debug)]
@@ -89,6 +91,7 @@ pub fn main(args: FormationArgs) -> Result<(), CliError> {
         geometry,
         scenario: None,
         engage: args.engage,
+        signing: Arc::new(Signing::off()),
     };
     say!(
         "x4 formation: leader sysid 250 compid 191, bound {bound}, heartbeats to {}; {} vehicles: {}",

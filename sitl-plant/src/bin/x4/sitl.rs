@@ -92,7 +92,7 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
     }
     if let Some(k) = &args.signing_key {
         s += &format!(
-            "signing: MAVLink 2, key {} (unsigned messages dropped; the formation leader does not sign yet)\n",
+            "signing: MAVLink 2, key {} (unsigned messages dropped; the formation leader signs too)\n",
             k.display()
         );
     }
@@ -134,11 +134,6 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
     if args.speed.is_infinite() && args.scenario.is_some() {
         return Err(CliError::usage(anyhow::anyhow!(
             "--speed max cannot fly a --scenario: the formation leader streams setpoints in real time"
-        )));
-    }
-    if args.signing_key.is_some() && args.scenario.is_some() {
-        return Err(CliError::usage(anyhow::anyhow!(
-            "--signing-key cannot fly a --scenario yet: the formation leader does not sign, so the vehicles would drop its messages"
         )));
     }
     let push_host = if args.bind.is_unspecified() {
@@ -216,6 +211,7 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
     let _ = std::io::stdout().flush();
     let (tx, rx) = tokio::sync::watch::channel(false);
     let plane = opts.plane;
+    let signing_leader = signing.clone();
     let served = rt.block_on(async {
         let server = tokio::spawn({
             let plan = plan.clone();
@@ -223,7 +219,8 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
             async move { serve_signed(&plan, sockets, links, plane, args.tlog, signing, rx).await }
         });
         {
-            let cfg = leader_config(&plan, flight, plane, speed, leader_at);
+            let mut cfg = leader_config(&plan, flight, plane, speed, leader_at);
+            cfg.signing = signing_leader;
             tokio::spawn(async move {
                 let r = fly(cfg, leader_socket, rx, |n| {
                     println!("{n}");
@@ -305,6 +302,7 @@ fn leader_config(
         rate_hz: 100.0,
         geometry: FormationGeometry::default(),
         engage: false,
+        signing: Arc::new(Signing::off()),
         scenario: f.map(|f| ScenarioFlight {
             formation: f.formation,
             setup: f.setup,
