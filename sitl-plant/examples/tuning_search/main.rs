@@ -28,6 +28,11 @@
 //! is the best of a 100-round search (seed 5) scored on both issues: it meets issue 4's nominal
 //! paper-nofault figures and keeps the formation in 26 of 28 robustness cases, but misses issue
 //! 3's gust ratio (peak 0.246 m against 0.219 m), so it is not the default; continue from it.
+//! `dryden-candidate.args` holds the NAME=VALUE overrides of the best of a search from
+//! `Tuning::formation_search` with all 20 Dryden seeds of issue 4 in the score (seed 16, 17
+//! rounds): `probe $(cat dryden-candidate.args)` keeps the formation in all 20 seeds and every
+//! mass/inertia case, but its hover gust peak (0.335 m) misses issue 3's ratio and follower 1
+//! is at 0.167 m RMS in `paper`, so it is not the default either.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
