@@ -28,11 +28,13 @@
 //! is the best of a 100-round search (seed 5) scored on both issues: it meets issue 4's nominal
 //! paper-nofault figures and keeps the formation in 26 of 28 robustness cases, but misses issue
 //! 3's gust ratio (peak 0.246 m against 0.219 m), so it is not the default; continue from it.
-//! `dryden-candidate.args` holds the NAME=VALUE overrides of the best of a search from
-//! `Tuning::formation_search` with all 20 Dryden seeds of issue 4 in the score (seed 16, 17
-//! rounds): `probe $(cat dryden-candidate.args)` keeps the formation in all 20 seeds and every
-//! mass/inertia case, but its hover gust peak (0.335 m) misses issue 3's ratio and follower 1
-//! is at 0.167 m RMS in `paper`, so it is not the default either.
+//! `next-candidate.args` holds the NAME=VALUE overrides of the best of two more searches from
+//! `Tuning::formation_search` (seed 16 with all 20 Dryden seeds of issue 4 in the score, then
+//! seed 17 with issue 3's gust ratio as a hard constraint): `probe $(cat next-candidate.args)`
+//! keeps the formation in all 20 Dryden seeds and every mass/inertia case with no tumble, at
+//! the gust ratio's limit (0.219 m), but its hover error (1.3 mm) misses issue 3's 1 mm,
+//! follower 1 is at 0.135 m RMS in `paper` and `reconfigure` settles in 4.9 s: not the
+//! default; the next search starts from it.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
