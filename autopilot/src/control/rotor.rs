@@ -75,6 +75,9 @@ pub struct RotorLoop {
     omega_d_rate: [f64; ROTOR_COUNT],
     /// Rotor spins (±1), whose pattern is the yaw mode.
     spin: [f64; ROTOR_COUNT],
+    /// The feed-forward low-pass gain for the last dt and tuning.
+    #[serde(skip)]
+    feed_forward_gain: Memo,
     /// The fit's two low-pass gains (v̂'s lag, the forgetting) for the last dt and tuning.
     #[serde(skip)]
     fit_gains: [Memo; 2],
@@ -95,6 +98,7 @@ impl RotorLoop {
             last_omega_d: None,
             omega_d_rate: [0.0; ROTOR_COUNT],
             spin: crate::hal::px4_quad_x(1.0, 0.0).map(|r| r.spin),
+            feed_forward_gain: Memo::default(),
             fit_gains: [Memo::default(); 2],
         }
     }
@@ -108,11 +112,9 @@ impl RotorLoop {
         };
         self.last_omega_d = Some(*omega_d);
         let yaw = (0..ROTOR_COUNT).map(|i| raw[i] * self.spin[i]).sum::<f64>() / ROTOR_COUNT as f64;
-        let c = if t.speed_feed_forward_tau > 0.0 {
-            1.0 - (-dt / t.speed_feed_forward_tau).exp()
-        } else {
-            1.0
-        };
+        let c = self
+            .feed_forward_gain
+            .get(dt, t.speed_feed_forward_tau, low_pass_gain);
         for ((rate, raw), spin) in self.omega_d_rate.iter_mut().zip(raw).zip(self.spin) {
             *rate += c * (raw - yaw * spin - *rate);
         }

@@ -10,6 +10,7 @@ use super::attitude_reference::{AttitudeReference, rate_feed_forward};
 use super::chain::{Actuation, Shaping, realised_specific_thrust};
 use super::diagnostics::{ControllerDiagnostics, ObserverRotors, ObserverVector};
 use super::geometry::thrust_axis;
+use super::memo::{Memo, low_pass_gain};
 use super::model::AirframeModel;
 use super::translation::TranslationLoop;
 use super::tuning::Tuning;
@@ -33,6 +34,7 @@ struct State {
 struct DisturbanceRate {
     last: Option<nalgebra::Vector3<f64>>,
     rate: nalgebra::Vector3<f64>,
+    gain: Memo,
 }
 
 impl DisturbanceRate {
@@ -46,11 +48,7 @@ impl DisturbanceRate {
             .last
             .map_or_else(nalgebra::Vector3::zeros, |l| (v_hat - l) / dt);
         self.last = Some(v_hat);
-        let c = if tau > 0.0 {
-            1.0 - (-dt / tau).exp()
-        } else {
-            1.0
-        };
+        let c = self.gain.get(dt, tau, low_pass_gain);
         self.rate += (raw - self.rate) * c;
         self.rate
     }
