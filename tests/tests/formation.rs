@@ -69,20 +69,26 @@ fn a_hundred_vehicles_fly_the_paper_path_without_coming_within_a_metre() {
 fn reconfiguration_hands_over_the_lead_and_widens_without_a_near_miss() {
     let s = fly("reconfigure", None);
     assert_no_tumble(&s);
-    assert!(
-        s.closest_approach.is_some(),
-        "the handover brings vehicles within 2.5 m"
-    );
     assert_no_near_miss(&s);
-    assert_eq!(s.layout_changes.len(), 2);
-    // the spacing change at 8 s settles within 3 s (the 6 s handover is overtaken by it 2 s
-    // later, before it can be judged)
-    let widen = &s.layout_changes[1];
+    // the triangle turns whole through the handover: nobody comes inside the 2.5 m watch
+    // range (a straight-line blend brought two vehicles to 1.44 m)
     assert!(
-        widen.settled && widen.separations_settle_s <= 3.0,
-        "the 4 m spacing took {:.2} s to settle",
-        widen.separations_settle_s
+        s.closest_approach.is_none(),
+        "closest approach {:?}",
+        s.closest_approach
     );
+    assert_eq!(s.layout_changes.len(), 2);
+    // each change settles within 0.2 m of its spacing within 3 s; the 6 s handover must do
+    // so before the 8 s change cuts its period short
+    for (change, spacing) in s.layout_changes.iter().zip([3.0, 4.0]) {
+        assert!(
+            change.settled && change.separations_settle_s <= 3.0,
+            "the change at {} s to {spacing} m took {:.2} s to settle (settled: {})",
+            change.at,
+            change.separations_settle_s,
+            change.settled
+        );
+    }
     // by the end, every separation is within 0.2 m of the new 4 m spacing
     let last = s.layout_changes.last().unwrap();
     assert!(

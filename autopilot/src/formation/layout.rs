@@ -70,6 +70,10 @@ pub struct LayoutInputs<'a> {
     pub holds: &'a [Vector3<f64>],
     /// Heading of the formation frame, rad (0 for world-aligned).
     pub heading: f64,
+    /// Whether Anti-Collision slots follow a neighbour that is off its command: in steady
+    /// flight, not during a transition, when every neighbour is on its way to a slot it is
+    /// not yet commanded to be in (its blended command is somewhere between).
+    pub follow_neighbours: bool,
 }
 
 impl Layout {
@@ -110,8 +114,8 @@ impl Layout {
                     }
                     .vehicle()];
                     let mut r = anti_collision(
-                        &settled_fix(&inp.fixes[front], &out[front]),
-                        &settled_fix(&inp.fixes[lateral], &out[lateral]),
+                        &settled_fix(&inp.fixes[front], &out[front], inp.follow_neighbours),
+                        &settled_fix(&inp.fixes[lateral], &out[lateral], inp.follow_neighbours),
                         turn * self.geometry.left_step(),
                         self.geometry.spacing,
                         leader,
@@ -144,17 +148,17 @@ impl Layout {
     }
 }
 
-/// Where an Anti-Collision follower takes a neighbour to be: its command, moved by how far
-/// the neighbour actually is from it beyond [`ANTI_COLLISION_DEADBAND`].
+/// Where an Anti-Collision follower takes a neighbour to be: its command, moved (if `follow`)
+/// by how far the neighbour actually is from it beyond [`ANTI_COLLISION_DEADBAND`].
 ///
 /// Trilaterating from the bare measured positions makes every row inherit the tracking error
 /// of the rows ahead and add its own, so down a deep triangle the errors add up (string
 /// instability). Small tracking errors are left to each vehicle's own loop; a neighbour that
 /// is really off its slot (a fault, a gust it cannot hold) still moves the follower's slot.
-fn settled_fix(measured: &VehicleFix, command: &Reference) -> VehicleFix {
+fn settled_fix(measured: &VehicleFix, command: &Reference, follow: bool) -> VehicleFix {
     let off = measured.position - command.position;
     let n = off.norm();
-    let beyond = if n > ANTI_COLLISION_DEADBAND {
+    let beyond = if follow && n > ANTI_COLLISION_DEADBAND {
         off * ((n - ANTI_COLLISION_DEADBAND) / n)
     } else {
         Vector3::zeros()

@@ -20,6 +20,8 @@ mod path;
 mod plan;
 mod smoothstep;
 mod strategy;
+mod transition;
+mod turn;
 
 #[cfg(test)]
 mod plan_tests;
@@ -36,6 +38,7 @@ pub use plan::{
 };
 pub use smoothstep::Quintic;
 pub use strategy::{anti_collision, placement};
+pub use turn::TurnBlend;
 
 use nalgebra::Vector3;
 

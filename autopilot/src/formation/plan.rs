@@ -2,10 +2,11 @@
 //! leader, a new shape, vehicles joining and leaving) with smooth transitions, and the
 //! collision-avoidance layer on top.
 
-use super::layout::{FrameAlign, Layout, LayoutInputs, blend};
+use super::layout::{FrameAlign, Layout, LayoutInputs};
+use super::transition::{Origin, StageInputs, Transition, fly};
 use super::{
-    Avoidance, FormationGeometry, LeaderPath, Quintic, Reference, SlotIndex, SpatialGrid,
-    VehicleFix, least_cost_assignment,
+    Avoidance, FormationGeometry, LeaderPath, Reference, SlotIndex, SpatialGrid, VehicleFix,
+    least_cost_assignment,
 };
 use nalgebra::{Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -77,13 +78,6 @@ pub struct FormationEvent {
     pub change: FormationChange,
 }
 
-/// The fastest a parked vehicle is asked to fly while it rejoins the formation, m/s.
-const CATCH_UP_SPEED: f64 = 6.0;
-/// The largest acceleration, relative to the formation, a transition asks of a vehicle, m/s².
-/// Measured on `reconfigure`: at 1.5 and 2.8 m/s² the default tuning's slow translation loop
-/// fell metres behind and vehicles tumbled; at 1 m/s² they keep up.
-const CATCH_UP_ACCEL: f64 = 4.0;
-
 /// A whole formation flight, as data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FormationPlan {
@@ -142,24 +136,6 @@ impl FormationPlan {
             })
             .collect()
     }
-}
-
-/// Where a vehicle's command starts a transition from.
-#[derive(Debug, Clone, Copy)]
-enum Origin {
-    /// Its command at the change, carried along with the path from then on: it depends on
-    /// no measurement, so it cannot jump while the neighbours it used to follow move away.
-    Moving(Vector3<f64>),
-    /// A fixed point (a vehicle that is parked).
-    Fixed(Vector3<f64>),
-}
-
-/// A change being flown: the new layout is blended in over `duration` from `origins`.
-#[derive(Debug, Clone)]
-struct Transition {
-    start: f64,
-    duration: f64,
-    origins: Vec<Origin>,
 }
 
 /// A formation flight in progress: the plan plus what it has become (layout, who left
@@ -270,6 +246,19 @@ impl Formation {
 
     /// Every vehicle's command at time `t` from the measured `fixes` (index order).
     pub fn commands(&mut self, t: f64, fixes: &[VehicleFix], out: &mut Vec<Reference>) {
+        self.commands_before_repulsion(t, fixes, out);
+        self.plan.avoidance.apply(fixes, &mut self.grid, out);
+    }
+
+    /// [`Formation::commands`] without the repulsion layer, for a caller that applies
+    /// `plan().avoidance` itself vehicle by vehicle ([`Avoidance::prepare`], then
+    /// [`Avoidance::repel`]), e.g. spread over threads: the same commands bit for bit.
+    pub fn commands_before_repulsion(
+        &mut self,
+        t: f64,
+        fixes: &[VehicleFix],
+        out: &mut Vec<Reference>,
+    ) {
         out.clear();
         if fixes.is_empty() {
             return;
@@ -287,49 +276,16 @@ impl Formation {
             self.next_event += 1;
         }
         self.formation_commands(t, fixes, out);
-        if self
-            .transition
-            .as_ref()
-            .is_some_and(|tr| t - tr.start >= tr.duration)
-        {
+        if self.transition.as_ref().is_some_and(|tr| tr.done(t)) {
             self.transition = None;
         }
-        self.plan.avoidance.apply(fixes, &mut self.grid, out);
     }
 
-    /// The commands of the layout, blended from the transition's origins if one is being
-    /// flown; without the repulsion layer.
-    fn formation_commands(&self, t: f64, fixes: &[VehicleFix], out: &mut Vec<Reference>) {
-        out.clear();
-        out.extend(fixes.iter().enumerate().map(|(v, f)| {
-            Reference::hold(self.parked.get(v).copied().flatten().unwrap_or(f.position))
-        }));
-        self.layout.commands(&self.inputs(t, fixes), out);
-        if let Some(tr) = &self.transition {
-            let path = self.plan.path.sample(t);
-            let s = Quintic::at(t - tr.start, tr.duration);
-            for (o, origin) in out.iter_mut().zip(&tr.origins) {
-                let from = match *origin {
-                    Origin::Moving(offset) => Reference {
-                        position: path.position + offset,
-                        ..path
-                    },
-                    Origin::Fixed(p) => Reference::hold(p),
-                };
-                *o = blend(&from, o, s);
-            }
-        }
-    }
-
-    fn inputs<'a>(&'a self, t: f64, fixes: &'a [VehicleFix]) -> LayoutInputs<'a> {
-        LayoutInputs {
-            t,
-            fixes,
-            path: &self.plan.path,
-            schedule: &self.plan.schedule,
-            holds: &self.plan.holds,
-            heading: self.heading,
-        }
+    /// The commands of the layout, blended in from the transition under way if any;
+    /// without the repulsion layer.
+    fn formation_commands(&mut self, t: f64, fixes: &[VehicleFix], out: &mut Vec<Reference>) {
+        let inputs = stage_inputs(&self.plan, &self.parked, self.heading, t, fixes, true);
+        fly(&self.layout, self.transition.as_mut(), &inputs, out);
     }
 
     fn update_heading(&mut self, t: f64) {
@@ -349,6 +305,15 @@ impl Formation {
         fixes: &[VehicleFix],
         current: &[Reference],
     ) {
+        // Where a transition under way leads (the layout's own commands now): it goes on
+        // underneath the new one, and the vehicles are reassigned from there, not from where
+        // they are on the way.
+        let settled = self.transition.is_some().then(|| {
+            let mut settled = Vec::with_capacity(fixes.len());
+            let inputs = stage_inputs(&self.plan, &self.parked, self.heading, t, fixes, false);
+            fly(&self.layout, None, &inputs, &mut settled);
+            settled
+        });
         let mut geometry = self.layout.geometry;
         let mut members = self.layout.members.clone();
         let mut path_offset = self.layout.path_offset;
@@ -384,39 +349,84 @@ impl Formation {
                 _ => Origin::Moving(c.position - path_now),
             })
             .collect();
-        let members = reassign(&geometry, members, fixes, self.heading);
-        self.layout = Layout {
-            geometry,
-            members,
-            path_offset,
+        let members = match &settled {
+            Some(settled) => {
+                let destinations: Vec<VehicleFix> = settled
+                    .iter()
+                    .zip(fixes)
+                    .map(|(c, f)| VehicleFix {
+                        position: c.position,
+                        velocity: f.velocity,
+                    })
+                    .collect();
+                reassign(&geometry, members, &destinations, self.heading)
+            }
+            None => reassign(&geometry, members, fixes, self.heading),
         };
+        let before = std::mem::replace(
+            &mut self.layout,
+            Layout {
+                geometry,
+                members,
+                path_offset,
+            },
+        );
         if let FormationChange::Join { vehicle } = change {
             self.parked[vehicle] = None;
         }
-        // A vehicle far from its new slot gets longer. Over a quintic of duration T a move
-        // of D peaks at 1.875·D/T in speed and 5.77·D/T² in acceleration: keep the
-        // acceleration relative to the formation under CATCH_UP_ACCEL. A parked vehicle
-        // also has to catch up with the formation moving on at V, so its whole command
-        // speed, about 1.875·(D + V·T)/T, is kept under CATCH_UP_SPEED.
+        // A transition under way goes on underneath; the turn starts from where it leads.
+        let interrupted = self
+            .transition
+            .take()
+            .zip(settled)
+            .map(|(tr, settled)| (before, tr, settled));
+        // The new layout's commands as its transition will fly them (see `fly`).
         let mut target = Vec::with_capacity(fixes.len());
-        self.transition = None;
-        self.formation_commands(t, fixes, &mut target);
-        let v = self.plan.path.sample(t).velocity.norm();
-        let margin = (CATCH_UP_SPEED - 1.875 * v).max(0.5);
-        let mut duration = self.plan.transition_time;
-        for ((a, b), origin) in target.iter().zip(current).zip(&origins) {
-            let gap = (a.position - b.position).norm();
-            duration = duration.max((5.77 * gap / CATCH_UP_ACCEL).sqrt());
-            if let Origin::Fixed(_) = origin {
-                duration = duration.max(1.875 * gap / margin);
-            }
-        }
-        self.transition = Some(Transition {
-            start: t,
-            duration,
+        let inputs = stage_inputs(&self.plan, &self.parked, self.heading, t, fixes, false);
+        fly(&self.layout, None, &inputs, &mut target);
+        // The vehicles flying on turn as one body about the new leader, if it flies on too.
+        let pivot = self
+            .layout
+            .members
+            .first()
+            .copied()
+            .filter(|&p| matches!(origins[p], Origin::Moving(_)));
+        self.transition = Some(Transition::plan(
+            t,
             origins,
-        });
+            pivot,
+            current,
+            &target,
+            self.plan.path.sample(t).velocity.norm(),
+            self.plan.transition_time,
+            interrupted,
+        ));
         self.layout_changes += 1;
+    }
+}
+
+/// What flying a stage of `plan` at `t` needs besides the layout (`follow_neighbours`: see
+/// [`LayoutInputs`]).
+fn stage_inputs<'a>(
+    plan: &'a FormationPlan,
+    parked: &'a [Option<Vector3<f64>>],
+    heading: f64,
+    t: f64,
+    fixes: &'a [VehicleFix],
+    follow_neighbours: bool,
+) -> StageInputs<'a> {
+    StageInputs {
+        layout: LayoutInputs {
+            t,
+            fixes,
+            path: &plan.path,
+            schedule: &plan.schedule,
+            holds: &plan.holds,
+            heading,
+            follow_neighbours,
+        },
+        path: plan.path.sample(t),
+        parked,
     }
 }
 

@@ -174,6 +174,71 @@ fn a_new_leader_and_a_new_spacing_are_flown_smoothly() {
 }
 
 #[test]
+fn a_handover_turns_the_triangle_whole_and_a_change_on_the_way_takes_over_smoothly() {
+    // reconfigure's timeline: the handover's turn (longer than 2 s) is still under way when
+    // the spacing changes at 8 s.
+    let mut p = plan(3);
+    p.transition_time = 2.0;
+    p.events = vec![
+        FormationEvent {
+            at: 6.0,
+            change: FormationChange::Leader { vehicle: 2 },
+        },
+        FormationEvent {
+            at: 8.0,
+            change: FormationChange::Geometry {
+                geometry: FormationGeometry {
+                    spacing: 4.0,
+                    ..FormationGeometry::default()
+                },
+            },
+        },
+    ];
+    let mut f = Formation::new(p);
+    let h = fly_ideally(&mut f, 3, 15.0);
+    let separations = |k: usize| {
+        [(0, 1), (0, 2), (1, 2)].map(|(a, b)| (h[k][a].position - h[k][b].position).norm())
+    };
+    // Through the handover every separation stays d: the old leader and follower 1 swing
+    // round the new leader instead of cutting across the triangle (a straight-line blend
+    // shrank it to 1.4 m). Within the 2 cm a vehicle moves in one 10 ms step: the event
+    // fires on the first of a step's three passes, with the fixes of the step before.
+    let mut worst: f64 = 0.0;
+    for k in 600..800 {
+        for d in separations(k) {
+            worst = worst.max((d - 3.0).abs());
+        }
+    }
+    assert!(
+        worst < 0.025,
+        "a separation off 3 m by {worst} m in the handover"
+    );
+    // The spacing change takes over without a jump in any command's velocity, and the
+    // separations go from 3 m to 4 m without leaving that range.
+    let max_dv = h
+        .windows(2)
+        .flat_map(|w| {
+            w[0].iter()
+                .zip(&w[1])
+                .map(|(a, b)| (a.velocity - b.velocity).norm())
+        })
+        .fold(0.0, f64::max);
+    assert!(max_dv < 0.1, "velocity step {max_dv} m/s in 10 ms");
+    for k in 800..h.len() {
+        for d in separations(k) {
+            assert!(
+                (3.0 - 0.025..=4.0 + 1e-3).contains(&d),
+                "t = {} s: {d} m",
+                k as f64 / 100.0
+            );
+        }
+    }
+    for d in separations(h.len() - 1) {
+        assert!((d - 4.0).abs() < 1e-6, "{d}");
+    }
+}
+
+#[test]
 fn reassignment_takes_the_least_travel_that_keeps_clear_of_the_new_leader() {
     // Vehicle 2 (left follower) becomes leader. The least total travel alone would send the
     // old leader (ahead) to the left-rear slot straight through vehicle 2; the clear choice
