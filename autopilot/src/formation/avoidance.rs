@@ -128,7 +128,33 @@ impl SpatialGrid {
 }
 
 impl Avoidance {
-    /// Pushes each command away from every other vehicle measured within the shell.
+    /// Pushes each command away from every other vehicle measured within the shell:
+    /// [`Avoidance::prepare`], then [`Avoidance::repel`] for each vehicle in index order.
+    pub fn apply(&self, fixes: &[VehicleFix], grid: &mut SpatialGrid, commands: &mut [Reference]) {
+        if !self.prepare(fixes, grid) {
+            return;
+        }
+        for (i, c) in commands.iter_mut().enumerate() {
+            self.repel(i, fixes, grid, c);
+        }
+    }
+
+    /// The serial part of the layer, once per step: rebuilds `grid` over the measured
+    /// positions. `false` if the layer is off (then there is nothing to repel).
+    ///
+    /// After it, each vehicle's [`Avoidance::repel`] reads only `fixes` and `grid`, so a
+    /// caller may run them on several threads and get exactly what [`Avoidance::apply`]
+    /// gives.
+    pub fn prepare(&self, fixes: &[VehicleFix], grid: &mut SpatialGrid) -> bool {
+        if !self.enabled || self.min_separation <= 0.0 {
+            return false;
+        }
+        grid.rebuild(fixes.iter().map(|f| f.position), self.min_separation);
+        true
+    }
+
+    /// Pushes vehicle `i`'s command `c` away from every other vehicle measured within the
+    /// shell, through the `grid` that [`Avoidance::prepare`] built over these `fixes`.
     ///
     /// The offset from neighbour j is o = gain·(d_min − r)·r̂ (r̂ from j to this vehicle).
     /// While the two close in, half their measured closing speed is also added to the
@@ -136,32 +162,29 @@ impl Avoidance {
     /// late to two vehicles closing at 2 m/s. The velocity term acts only while they close
     /// (feeding back the full relative velocity both ways would make a loop of gain one with
     /// the vehicles' own motion). Vehicles farther apart than d_min are untouched.
-    pub fn apply(&self, fixes: &[VehicleFix], grid: &mut SpatialGrid, commands: &mut [Reference]) {
-        if !self.enabled || self.min_separation <= 0.0 {
+    pub fn repel(&self, i: usize, fixes: &[VehicleFix], grid: &SpatialGrid, c: &mut Reference) {
+        let Some(me) = fixes.get(i) else {
             return;
-        }
+        };
         let d = self.min_separation;
-        grid.rebuild(fixes.iter().map(|f| f.position), d);
-        for (i, (me, c)) in fixes.iter().zip(commands.iter_mut()).enumerate() {
-            let (mut push, mut rate) = (Vector3::zeros(), Vector3::zeros());
-            grid.near(&me.position, |j| {
-                if j == i {
-                    return;
-                }
-                let r = me.position - fixes[j].position;
-                let dist = r.norm();
-                if dist >= d || dist < 1e-9 {
-                    return;
-                }
-                let n = r / dist;
-                // Closing speed along the line between them (positive when approaching).
-                let closing = -n.dot(&(me.velocity - fixes[j].velocity));
-                push += n * (self.gain * (d - dist));
-                rate += n * (0.5 * self.gain * closing.max(0.0));
-            });
-            c.position += push;
-            c.velocity += rate;
-        }
+        let (mut push, mut rate) = (Vector3::zeros(), Vector3::zeros());
+        grid.near(&me.position, |j| {
+            if j == i {
+                return;
+            }
+            let r = me.position - fixes[j].position;
+            let dist = r.norm();
+            if dist >= d || dist < 1e-9 {
+                return;
+            }
+            let n = r / dist;
+            // Closing speed along the line between them (positive when approaching).
+            let closing = -n.dot(&(me.velocity - fixes[j].velocity));
+            push += n * (self.gain * (d - dist));
+            rate += n * (0.5 * self.gain * closing.max(0.0));
+        });
+        c.position += push;
+        c.velocity += rate;
     }
 }
 
