@@ -90,9 +90,6 @@ fn assert_flight_tracks(f: &Flight) {
 }
 
 #[test]
-#[ignore = "not met yet by the default tuning: paper RMS 0.035/0.104/0.069 m (follower 1, \
-            faulted, 4 mm over 0.10; its weakened rotor sits at the torque limit for 2 s), \
-            separations 0.041/0.050/0.027 m"]
 fn every_vehicle_and_separation_within_10_cm_rms_in_paper() {
     assert_flight_tracks(paper());
 }
@@ -104,9 +101,6 @@ fn every_vehicle_and_separation_within_10_cm_rms_in_paper_nofault() {
 
 /// The fault's own effect on follower 1, from the paired runs.
 #[test]
-#[ignore = "not met by the default tuning: the fault adds 0.062 m to follower 1's RMS \
-            (0.104 vs 0.042 m; max +0.122 m, within 0.15): its rotor 1, left 1.24x hover \
-            thrust, saturates at the torque limit in the gusts"]
 fn the_fault_adds_at_most_5_cm_rms_and_15_cm_max_to_follower_1() {
     let (a, b) = (
         &paper().summary.per_vehicle[F1],

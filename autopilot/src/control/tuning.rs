@@ -265,7 +265,12 @@ impl Tuning {
             accel: 2.257,
             jerk: 60.23,
         };
-        t.allocation.yaw_give = 0.0;
+        // Up to about one rotor's hover reaction torque of yaw may give way to keep the
+        // collective when a rotor is at its (learned) bound: the chapter's faulted follower,
+        // its rotor 1 left 1.24× hover thrust, then rides out the down gust on the other
+        // diagonal (paper: follower 1 0.104 → 0.067 m RMS, the fault's effect +0.062 →
+        // +0.026 m) and flies nothing else differently (issue 3's figures are unchanged).
+        t.allocation.yaw_give = 0.08;
         t
     }
 }
