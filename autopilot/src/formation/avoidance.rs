@@ -81,15 +81,25 @@ fn key(c: [i64; 3]) -> u64 {
 
 impl SpatialGrid {
     /// Rebuilds the grid over `positions` with cells of `cell` metres (reuses its memory).
+    ///
+    /// The entries are re-keyed in the last build's order and sorted from there: from one
+    /// step to the next few vehicles change cell, so that order is nearly sorted already
+    /// and the sort is about one pass (the step's serial part, which a full sort of 300
+    /// vehicles made ≈ 2 % of a run). The sorted entries are the same whatever the start.
     pub fn rebuild(&mut self, positions: impl Iterator<Item = Vector3<f64>>, cell: f64) {
         self.cell = cell;
-        self.entries.clear();
-        self.entries.extend(
-            positions
-                .enumerate()
-                .map(|(i, p)| (key(cell_of(&p, cell)), i)),
-        );
-        self.entries.sort_unstable();
+        // `keys` holds each vehicle's key by vehicle until the entries are sorted.
+        self.keys.clear();
+        self.keys.extend(positions.map(|p| key(cell_of(&p, cell))));
+        if self.entries.len() == self.keys.len() {
+            for e in &mut self.entries {
+                e.0 = self.keys[e.1];
+            }
+        } else {
+            self.entries.clear();
+            self.entries.extend(self.keys.iter().copied().zip(0..));
+        }
+        sort_nearly_sorted(&mut self.entries);
         self.keys.clear();
         self.keys.extend(self.entries.iter().map(|e| e.0));
     }
@@ -123,6 +133,24 @@ impl SpatialGrid {
                 break;
             }
             visit(e.1);
+        }
+    }
+}
+
+/// Insertion sort, for entries that are nearly in order (cost: one pass plus one swap per
+/// inversion); falls back to a full sort once the swaps exceed a few per entry.
+fn sort_nearly_sorted(v: &mut [(u64, usize)]) {
+    let mut budget = 4 * v.len();
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && v[j - 1] > v[j] {
+            if budget == 0 {
+                v.sort_unstable();
+                return;
+            }
+            v.swap(j - 1, j);
+            j -= 1;
+            budget -= 1;
         }
     }
 }
@@ -219,6 +247,36 @@ mod tests {
                 .collect();
             assert_eq!(found, brute, "vehicle {i}");
         }
+    }
+
+    /// A grid rebuilt after the vehicles moved, a little (nearly in order) or a lot (the
+    /// full sort), holds exactly what a fresh grid over the same positions holds.
+    #[test]
+    fn a_rebuilt_grid_is_a_fresh_one() {
+        let at = |shift: f64| -> Vec<Vector3<f64>> {
+            (0..300)
+                .map(|i| {
+                    let f = i as f64;
+                    Vector3::new(
+                        (f * 0.37 + shift).sin() * 20.0,
+                        (f * 0.91 - shift).cos() * 20.0,
+                        -(f * 0.13).sin() * 6.0,
+                    )
+                })
+                .collect()
+        };
+        let mut grid = SpatialGrid::default();
+        for shift in [0.0, 0.001, 0.002, 0.05, 2.0, 2.001] {
+            grid.rebuild(at(shift).into_iter(), 2.0);
+            let mut fresh = SpatialGrid::default();
+            fresh.rebuild(at(shift).into_iter(), 2.0);
+            assert_eq!(grid.entries, fresh.entries, "shift {shift}");
+            assert_eq!(grid.keys, fresh.keys, "shift {shift}");
+            assert!(grid.entries.is_sorted());
+        }
+        grid.rebuild(at(0.0).into_iter().take(10), 2.0);
+        assert_eq!(grid.entries.len(), 10);
+        assert!(grid.entries.is_sorted());
     }
 
     #[test]

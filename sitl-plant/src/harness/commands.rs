@@ -2,7 +2,9 @@
 
 use super::metrics::neighbour_pairs;
 use super::scenario::{Commands, StepCommand};
-use autopilot::formation::{Formation, FormationPlan, LeaderPath, Quintic, Reference, VehicleFix};
+use autopilot::formation::{
+    Avoidance, Formation, FormationPlan, LeaderPath, Quintic, Reference, VehicleFix,
+};
 use nalgebra::Vector3;
 
 /// A vehicle's position command with its heading.
@@ -113,22 +115,26 @@ impl CommandSource {
         }
     }
 
-    /// Every vehicle's command at time `t` from the measured `fixes`.
-    pub fn commands(
+    /// Every vehicle's command at time `t` from the measured `fixes`, before the
+    /// formation's repulsion layer: returns that layer's settings (none for the step
+    /// program), for the caller to prepare once ([`Avoidance::prepare`]) and apply to each vehicle's command
+    /// ([`Avoidance::repel`]) on whichever thread flies that vehicle.
+    pub fn commands_before_repulsion(
         &mut self,
         t: f64,
         fixes: &[VehicleFix],
         scratch: &mut Vec<Reference>,
         out: &mut Vec<Command>,
-    ) {
+    ) -> Option<Avoidance> {
         out.clear();
         match self {
             CommandSource::Formation(formation) => {
-                formation.commands(t, fixes, scratch);
+                formation.commands_before_repulsion(t, fixes, scratch);
                 out.extend(scratch.iter().map(|&reference| Command {
                     reference,
                     yaw: 0.0,
                 }));
+                Some(formation.plan().avoidance)
             }
             CommandSource::Steps {
                 origin,
@@ -153,6 +159,7 @@ impl CommandSource {
                     c.yaw = s.yaw_deg.to_radians();
                 }
                 out.extend(std::iter::repeat_n(c, fixes.len()));
+                None
             }
         }
     }

@@ -8,12 +8,14 @@
 //! injected [`CpuClock`], which only measures, so the same scenario and seed give the same
 //! trajectory bit for bit.
 //!
-//! With [`RunOptions::threads`] above one, the per-vehicle part of a step (controller,
-//! wind, plant, the next sensor sample, the row) is flown by a crew of threads that claim
-//! small chunks of vehicles (`stepping`). Every vehicle's work reads only its own state and
-//! its own command (the formation's commands are computed once per step, serially, before
-//! it), and rows and metrics are handed on in vehicle order afterwards, so a parallel run
-//! is bit-for-bit the serial one.
+//! With [`RunOptions::threads`] above one, the per-vehicle part of a step (the repulsion
+//! layer's push on its command, controller, wind, plant, the next sensor sample, the row)
+//! is flown by a crew of threads that claim small chunks of vehicles (`stepping`). Every
+//! vehicle's work reads only its own state, its own command and what the step prepared
+//! serially before it (the formation's layout commands, the measured fixes and the
+//! repulsion layer's grid over them), and rows and metrics are handed on in vehicle order
+//! afterwards, so a parallel run is bit-for-bit the serial one. The serial run flies the
+//! same job on one thread, vehicle after vehicle.
 
 use super::commands::{Command, CommandSource};
 use super::log::{COLUMNS, Row};
@@ -24,7 +26,7 @@ use super::scenario::Scenario;
 use super::world::SimAgent;
 use agent::Agent;
 use autopilot::control::{AirframeModel, ControllerKind, FlightController};
-use autopilot::formation::{Reference, VehicleFix};
+use autopilot::formation::{Avoidance, Reference, SpatialGrid, VehicleFix};
 use autopilot::hal::TimeUs;
 use serde::Serialize;
 use std::time::Duration;
@@ -168,7 +170,14 @@ pub enum RunError {
 
 /// What every vehicle's part of a step reads besides its own state.
 struct StepData {
+    /// The measured fixes the step's commands come from.
+    fixes: Vec<VehicleFix>,
+    /// Every vehicle's command before the repulsion layer.
     commands: Vec<Command>,
+    /// The repulsion layer, prepared over `fixes` in `grid`, while it is on: each vehicle's
+    /// part of the step applies it to its own command (it reads only `fixes` and `grid`).
+    repulsion: Option<Avoidance>,
+    grid: SpatialGrid,
     time: TimeUs,
     log_now: bool,
     next: Option<TimeUs>,
@@ -222,14 +231,20 @@ fn run_loop(
         })
         .collect();
     let step = StepData {
+        fixes: Vec::with_capacity(n),
         commands: Vec::with_capacity(n),
+        repulsion: None,
+        grid: SpatialGrid::default(),
         time: TimeUs::ZERO,
         log_now: false,
         next: None,
     };
     let job = |a: &mut Agent, i: usize, s: &StepData| {
-        if let Some(c) = s.commands.get(i) {
-            a.advance(c, s.time, dt, s.log_now, s.next);
+        if let Some(&(mut c)) = s.commands.get(i) {
+            if let Some(r) = &s.repulsion {
+                r.repel(i, &s.fixes, &s.grid, &mut c.reference);
+            }
+            a.advance(&c, s.time, dt, s.log_now, s.next);
         }
     };
     Crew::run(agents, step, opts.threads, &job, |crew| {
@@ -261,7 +276,7 @@ fn fly(
     );
     let mut metrics = MetricsRecorder::new(n, window, dt, &faults);
     let mut layout_version = usize::MAX;
-    let (mut fixes, mut scratch) = (Vec::with_capacity(n), Vec::<Reference>::with_capacity(n));
+    let mut scratch = Vec::<Reference>::with_capacity(n);
     let mut samples = Vec::with_capacity(n);
     let every = opts.log_every.max(1) as u64;
     let (start, start_wall, mut output) = (clock.now(), clock.wall(), Duration::ZERO);
@@ -269,17 +284,20 @@ fn fly(
     for k in 0..=steps {
         let time = TimeUs(k * dt_us.0);
         let t = time.as_secs_f64();
-        fixes.clear();
-        crew.each(|_, a| {
-            fixes.push(VehicleFix {
-                position: a.frame.position,
-                velocity: a.frame.velocity,
-            })
-        });
         let log_now = k.is_multiple_of(every);
         {
-            let mut s = crew.step_mut();
-            source.commands(t, &fixes, &mut scratch, &mut s.commands);
+            let mut guard = crew.step_mut();
+            let s = &mut *guard;
+            s.fixes.clear();
+            crew.each(|_, a| {
+                s.fixes.push(VehicleFix {
+                    position: a.frame.position,
+                    velocity: a.frame.velocity,
+                })
+            });
+            s.repulsion = source
+                .commands_before_repulsion(t, &s.fixes, &mut scratch, &mut s.commands)
+                .filter(|r| r.prepare(&s.fixes, &mut s.grid));
             s.time = time;
             s.log_now = log_now;
             s.next = (k < steps).then(|| TimeUs((k + 1) * dt_us.0));
