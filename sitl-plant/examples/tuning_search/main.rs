@@ -2,7 +2,7 @@
 //! cases at once, in parallel with rayon (issues 3 and 4).
 //!
 //! ```text
-//! cargo run --release -p sitl-plant --example tuning_search -- [ROUNDS] [BATCH] [SEED] [--from FILE]
+//! cargo run --release -p sitl-plant --example tuning_search -- [ROUNDS] [BATCH] [SEED] [--from FILE] [--dryden N]
 //! cargo run --release -p sitl-plant --example tuning_search -- probe [--from FILE]
 //! ```
 //!
@@ -309,10 +309,11 @@ fn score_issue4(c: &Candidate, robust: &[RobustCase]) -> (f64, String) {
     (s, info)
 }
 
-/// The issue-4 robustness cases the search scores (the probe flies all 20 seeds).
-fn search_robust_cases() -> Vec<RobustCase> {
+/// The issue-4 robustness cases the search scores: the mass/inertia cases and the first
+/// `dryden` Dryden seeds (4 unless `--dryden N`; the probe flies all 20).
+fn search_robust_cases(dryden: u64) -> Vec<RobustCase> {
     let mut v = mass_inertia_cases();
-    v.extend(dryden_cases(0..4));
+    v.extend(dryden_cases(0..dryden));
     v
 }
 
@@ -499,13 +500,23 @@ fn main() {
         probe(&base, pid_peak);
         return;
     }
-    let args: Vec<u64> = argv.iter().filter_map(|a| a.parse().ok()).collect();
+    let dryden_at = argv.iter().position(|a| a == "--dryden");
+    let dryden = dryden_at
+        .and_then(|i| argv.get(i + 1))
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(4);
+    let args: Vec<u64> = argv
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| dryden_at.is_none_or(|d| *i != d + 1))
+        .filter_map(|(_, a)| a.parse().ok())
+        .collect();
     let rounds = args.first().copied().unwrap_or(20);
     let batch = args.get(1).copied().unwrap_or(8) as usize;
     let seed = args.get(2).copied().unwrap_or(1);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let unit = Uniform::new(0.0, 1.0).expect("a valid range");
-    let robust = search_robust_cases();
+    let robust = search_robust_cases(dryden);
     let mut best_x = get(&base);
     let (mut best_s, info) = score(&base, pid_peak, &robust);
     println!("start: score {best_s:.3} {info}");
