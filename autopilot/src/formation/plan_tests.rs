@@ -131,10 +131,9 @@ fn max_step(h: &[Vec<Reference>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-#[test]
-fn a_new_leader_and_a_new_spacing_are_flown_smoothly() {
-    let mut p = plan(3);
-    p.events = vec![
+/// `reconfigure`'s changes: follower 2 leads from 6 s, the spacing grows to 4 m at 8 s.
+fn reconfigure_events() -> Vec<FormationEvent> {
+    vec![
         FormationEvent {
             at: 6.0,
             change: FormationChange::Leader { vehicle: 2 },
@@ -148,7 +147,13 @@ fn a_new_leader_and_a_new_spacing_are_flown_smoothly() {
                 },
             },
         },
-    ];
+    ]
+}
+
+#[test]
+fn a_new_leader_and_a_new_spacing_are_flown_smoothly() {
+    let mut p = plan(3);
+    p.events = reconfigure_events();
     let mut f = Formation::new(p);
     let h = fly_ideally(&mut f, 3, 15.0);
     // no command jumps more than a 10 m/s vehicle moves in one 10 ms step
@@ -179,21 +184,7 @@ fn a_handover_turns_the_triangle_whole_and_a_change_on_the_way_takes_over_smooth
     // the spacing changes at 8 s.
     let mut p = plan(3);
     p.transition_time = 2.0;
-    p.events = vec![
-        FormationEvent {
-            at: 6.0,
-            change: FormationChange::Leader { vehicle: 2 },
-        },
-        FormationEvent {
-            at: 8.0,
-            change: FormationChange::Geometry {
-                geometry: FormationGeometry {
-                    spacing: 4.0,
-                    ..FormationGeometry::default()
-                },
-            },
-        },
-    ];
+    p.events = reconfigure_events();
     let mut f = Formation::new(p);
     let h = fly_ideally(&mut f, 3, 15.0);
     let separations = |k: usize| {
