@@ -13,9 +13,10 @@
 //! is flown by a crew of threads that claim small chunks of vehicles (`stepping`). Every
 //! vehicle's work reads only its own state, its own command and what the step prepared
 //! serially before it (the formation's layout commands, the measured fixes and the
-//! repulsion layer's grid over them), and rows and metrics are handed on in vehicle order
-//! afterwards, so a parallel run is bit-for-bit the serial one. The serial run flies the
-//! same job on one thread, vehicle after vehicle.
+//! repulsion layer's grid over them), and rows and metric samples are handed on in vehicle
+//! order afterwards, so a parallel run is bit-for-bit the serial one. The serial run flies
+//! the same job on one thread, vehicle after vehicle. The metrics observe a step's samples
+//! on the stepping thread while the crew flies the next step.
 
 use super::commands::{Command, CommandSource};
 use super::log::{COLUMNS, Row};
@@ -278,6 +279,8 @@ fn fly(
     let mut layout_version = usize::MAX;
     let mut scratch = Vec::<Reference>::with_capacity(n);
     let mut samples = Vec::with_capacity(n);
+    // The time of the step whose `samples` the metrics have yet to observe.
+    let mut observed = None;
     let every = opts.log_every.max(1) as u64;
     let (start, start_wall, mut output) = (clock.now(), clock.wall(), Duration::ZERO);
     let mut output_wall = Duration::ZERO;
@@ -302,7 +305,13 @@ fn fly(
             s.log_now = log_now;
             s.next = (k < steps).then(|| TimeUs((k + 1) * dt_us.0));
         }
-        crew.step();
+        // The metrics of the step before are taken while the other threads fly this one:
+        // they read only that step's samples, in the same order as ever.
+        crew.step_with(|| {
+            if let Some(before) = observed.take() {
+                metrics.observe(before, &samples);
+            }
+        });
         if log_now {
             let (before, before_wall) = (clock.now(), clock.wall());
             crew.try_each(|i, a| sink.row(i, &a.row))?;
@@ -315,10 +324,13 @@ fn fly(
             layout_version = source.layout_version();
             metrics.set_pairs(t, source.neighbour_pairs().into_iter());
         }
-        metrics.observe(t, &samples);
+        observed = Some(t);
         if k.is_multiple_of(100) {
             sink.progress(k, steps);
         }
+    }
+    if let Some(last) = observed {
+        metrics.observe(last, &samples);
     }
     let total = clock.now() - start;
     let cpu = total.saturating_sub(output).as_secs_f64();

@@ -131,7 +131,18 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
     ///
     /// # Panics
     /// If a worker panicked in the job.
+    #[cfg(test)]
     pub(super) fn step(&self) {
+        self.step_with(|| ());
+    }
+
+    /// [`Crew::step`], the calling thread doing `first` (work that reads nothing the job
+    /// writes) while the other threads start on the items, before it joins them: serial
+    /// work of the caller's overlapped with the step.
+    ///
+    /// # Panics
+    /// If a worker panicked in the job.
+    pub(super) fn step_with(&self, first: impl FnOnce()) {
         self.done.store(0, Ordering::Relaxed);
         let number = (self.claims[0].load(Ordering::Relaxed) >> 32) + 1;
         // Group 0 last: a worker that sees the new step there sees it in every group.
@@ -142,6 +153,7 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
             let _g = lock(&self.sleep.0);
             self.sleep.1.notify_all();
         }
+        first();
         self.fly(number, 0);
         let mut spins = 0u32;
         while self.done.load(Ordering::Acquire) < self.chunks.len() {
