@@ -2,13 +2,14 @@
 //!
 //! The vehicles are cut into small chunks, and every step each thread claims chunks until
 //! none is left, the calling thread included: first from its own contiguous group (so a
-//! vehicle's state stays in one core's cache from step to step), then from the others'. The calling thread therefore never waits for
-//! a thread that has not shown up (on a shared machine a worker is often descheduled for a
-//! whole time slice): it flies the remaining chunks itself and waits only for chunks
-//! already being flown. A pool that hands each thread a fixed share and joins them all
-//! every step (one barrier per 1 ms step) ran slower than one thread whenever the machine
-//! was busy. Workers live for the whole run, spin and yield briefly between steps (the
-//! serial part of a step is tens of µs), then sleep until the next step.
+//! vehicle's state stays in one core's cache from step to step), then from the others'.
+//! The calling thread therefore never waits for a thread that has not shown up (on a
+//! shared machine a worker is often descheduled for a whole time slice): it flies the
+//! remaining chunks itself and waits only for chunks already being flown. A pool that
+//! hands each thread a fixed share and joins them all every step (one barrier per 1 ms
+//! step) ran slower than one thread whenever the machine was busy. Workers live for the
+//! whole run and spin between steps through the step's serial part (tens of µs), then
+//! sleep until the next step.
 //!
 //! Which thread flies a vehicle never changes what it computes: each item's work reads only
 //! the item and the step's shared data, so the results are bit-for-bit the serial ones.
@@ -16,13 +17,18 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
 
-/// Idle checks a thread makes before it yields its core (a few µs: on a busy machine
-/// spinning takes the core from work that could run).
+/// Idle checks the stepping thread makes, waiting for the chunks still in flight, before
+/// it yields its core (≈ 14 µs at ≈ 14 ns a check: on a busy machine the worker it waits
+/// for may need that core).
 const SPINS: u32 = 1_000;
 
-/// Yields a worker makes after spinning before it sleeps (the serial part of a step is
-/// tens of µs; a sleeping worker costs a wake-up system call per step).
-const YIELDS: u32 = 50;
+/// Idle checks a worker makes between steps before it sleeps (≈ 0.3 ms): longer than the
+/// step's serial part, so a worker is awake when the next step starts. With a few µs of
+/// spinning and yielding, a worker slept through half the steps of an N = 300 run (13,186
+/// sleeps in 24,000 steps, each a wake-up system call on the stepping thread and a late
+/// start); with this, 655. It does not yield either: whenever another process is waiting
+/// for the core, a yield hands it over, and the worker misses the step's start.
+const WORKER_SPINS: u32 = 20_000;
 
 /// What a crew's threads share: the items in chunks, the step's data, the claim counter.
 pub(super) struct Crew<'j, T, S> {
@@ -216,12 +222,8 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
                     break number;
                 }
                 spins += 1;
-                if spins < SPINS {
+                if spins < WORKER_SPINS {
                     std::hint::spin_loop();
-                    continue;
-                }
-                if spins < SPINS + YIELDS {
-                    std::thread::yield_now();
                     continue;
                 }
                 let g = lock(&self.sleep.0);
