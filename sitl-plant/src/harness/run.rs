@@ -138,12 +138,22 @@ pub struct Summary {
     pub closest_approach: Option<ClosestApproach>,
     /// Vehicles that crashed on the ground, with time (s), speed (m/s) and tilt (deg).
     pub crashes: Vec<(usize, f64, f64, f64)>,
-    /// CPU time of the simulation itself (physics, control, formation), without output, s.
+    /// CPU time of the simulation itself (physics, control, formation), without output, s:
+    /// the stepping thread's own on one thread, the whole process's during the loop on
+    /// several.
     pub cpu_time_s: f64,
+    /// CPU time of the whole process over the whole command, user + system, every thread
+    /// (the stepping thread, the crew's workers, the CSV writer, start-up, figures), s: what
+    /// `getrusage(RUSAGE_SELF)` gives as `ru_utime + ru_stime`, read through
+    /// `CLOCK_PROCESS_CPUTIME_ID`. Never less than `cpu_time_s` + `output_cpu_time_s`; the
+    /// difference is what the simulation's figures leave out (mostly the writer thread's
+    /// formatting when every step is logged). Filled in by the caller at the end, like
+    /// `wall_time_s` (0 if it does not).
+    pub process_cpu_time_s: f64,
     /// CPU time the stepping thread spent handing rows to the output, s. With `x4 sim`'s
     /// CSV logs that is a copy of each row, plus formatting whatever the writer thread
     /// could not keep up with; the writer thread's own time is in neither figure (the
-    /// whole command's `wall_time_s` and the process's CPU time show it).
+    /// whole command's `wall_time_s` and `process_cpu_time_s` show it).
     pub output_cpu_time_s: f64,
     /// Simulated vehicle-seconds per CPU-second of simulation.
     pub vehicle_seconds_per_cpu_second: f64,
@@ -364,6 +374,7 @@ fn fly(
         per_vehicle: metrics.vehicles,
         crashes,
         cpu_time_s: cpu,
+        process_cpu_time_s: 0.0,
         output_cpu_time_s: output.as_secs_f64(),
         vehicle_seconds_per_cpu_second: per(cpu),
         threads: opts.threads.max(1),

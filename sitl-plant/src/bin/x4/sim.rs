@@ -312,6 +312,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
             .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
     }
     summary.wall_time_s = wall.elapsed().as_secs_f64();
+    summary.process_cpu_time_s = cpu_time::ProcessTime::now().as_duration().as_secs_f64();
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(out.join("summary.json"), &json)?;
     print_summary(&summary, &out);
@@ -357,12 +358,13 @@ fn print_summary(s: &sitl_plant::harness::Summary, out: &Path) {
     }
     say!(
         "simulation CPU {:.3} s ({:.0} vehicle-s per CPU-s) and wall {:.3} s on {} thread(s); \
-         whole command {:.2} s; output in {}",
+         whole command {:.2} s, process CPU {:.2} s; output in {}",
         s.cpu_time_s,
         s.vehicle_seconds_per_cpu_second,
         s.sim_wall_time_s,
         s.threads,
         s.wall_time_s,
+        s.process_cpu_time_s,
         out.display()
     );
 }
