@@ -110,7 +110,8 @@ impl Allocator {
     /// differential, σ_i = ±1 the rotor's diagonal pair and y the yaw part. In priority order:
     /// the largest λ ≤ 1 for which some (u, y) fits, the u nearest the demand for which some
     /// y fits, then the y nearest the demand; y is kept between 0 and the demand widened by
-    /// `yaw_give` on either side.
+    /// `yaw_give` on either side. A demand that is not finite (a loop upstream has diverged)
+    /// allocates every rotor its lowest speed rather than spreading the NaN to the motors.
     pub fn allocate(
         &self,
         tuning: &AllocationTuning,
@@ -120,6 +121,15 @@ impl Allocator {
     ) -> Allocation {
         let (c_r, c_p, sigma) = (&self.roll, &self.pitch, &self.sigma);
         let lo = [self.b * tuning.speed_min.powi(2); ROTOR_COUNT];
+        if !(thrust.is_finite() && tau.iter().all(|x| x.is_finite())) {
+            return Allocation {
+                force: lo,
+                speed: [tuning.speed_min; ROTOR_COUNT],
+                tilt_scale: 0.0,
+                yaw_scale: 0.0,
+                thrust: lo.iter().sum(),
+            };
+        }
         let hi: [f64; ROTOR_COUNT] = std::array::from_fn(|i| {
             self.b
                 * speed_max[i]
@@ -309,6 +319,21 @@ mod tests {
         assert!(out.yaw_scale < 1.0 && out.thrust < 3.8 * f_max);
         for f in out.force {
             assert!(f <= f_max + 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_demand_that_is_not_finite_idles_the_rotors_without_a_panic() {
+        let m = AirframeModel::x4();
+        let a = Allocator::new(&m);
+        for (t, tau) in [
+            (f64::NAN, Vector3::zeros()),
+            (10.0, Vector3::new(0.0, f64::INFINITY, 0.0)),
+            (10.0, Vector3::new(0.0, 0.0, f64::NAN)),
+        ] {
+            let out = a.allocate(&tuning(), t, &tau, &[1350.0; 4]);
+            assert_eq!(out.speed, [tuning().speed_min; 4]);
+            assert!(out.force.iter().all(|f| f.is_finite()));
         }
     }
 

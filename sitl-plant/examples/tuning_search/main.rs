@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release -p sitl-plant --example tuning_search -- [ROUNDS] [BATCH] [SEED] [--from FILE] [--dryden N]
-//! cargo run --release -p sitl-plant --example tuning_search -- probe [--from FILE]
+//! cargo run --release -p sitl-plant --example tuning_search -- probe [--from FILE] [--seeds-from K]
 //! ```
 //!
 //! Each round perturbs the current best by log-normal factors on about a third of the parameters
@@ -324,7 +324,7 @@ fn score(c: &Candidate, pid_peak: f64, robust: &[RobustCase]) -> (f64, String) {
 }
 
 /// Every figure of issue 4 for one candidate, with all 8 mass/inertia cases and 20 seeds.
-fn probe(c: &Candidate, pid_peak: f64) {
+fn probe(c: &Candidate, pid_peak: f64, first_seed: u64) {
     let (s3, i3) = score_issue3(&c.tuning, pid_peak);
     println!("issue 3 (score {s3:.3}): {i3}");
     let n = Nominal::fly(&c.tuning, &c.blends);
@@ -334,7 +334,7 @@ fn probe(c: &Candidate, pid_peak: f64) {
         n.fault.max, n.nofault.max, n.fault.tilt, n.nofault.tilt
     );
     let mut cases = mass_inertia_cases();
-    cases.extend(dryden_cases(0..20));
+    cases.extend(dryden_cases(first_seed..first_seed + 20));
     let rows: Vec<(RobustCase, PaperRun)> = cases
         .par_iter()
         .map(|rc| (*rc, rc.fly(&c.tuning, &c.blends)))
@@ -497,7 +497,13 @@ fn main() {
         return;
     }
     if argv.first().map(String::as_str) == Some("probe") {
-        probe(&base, pid_peak);
+        // --seeds-from K: Dryden seeds K..K+20 instead of issue 4's 0..20 (a validation set)
+        let first = argv
+            .iter()
+            .position(|a| a == "--seeds-from")
+            .and_then(|i| argv.get(i + 1)?.parse().ok())
+            .unwrap_or(0);
+        probe(&base, pid_peak, first);
         return;
     }
     let dryden_at = argv.iter().position(|a| a == "--dryden");
