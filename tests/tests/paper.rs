@@ -4,10 +4,12 @@
 //! runs; the fault (50 % torque on follower 1's rotor 1 from t = 4 s, never told to the
 //! controller) adds at most 0.05 m to follower 1's RMS and 0.15 m to its maximum; that rotor's
 //! commanded torque roughly doubles while its speed recovers; the PID baseline's mean RMS is at
-//! least 3× the SMDO's. Each run takes about 0.1 s, and the three runs are shared by the tests.
+//! least 3× the SMDO's; 20 Dryden light seeds fly without a tumble (and, not yet met, keep every
+//! separation within 0.3 m RMS). Each run takes about 0.1 s, and the runs are shared by the tests.
 
 use autopilot::control::ControllerKind;
 use sitl_plant::harness::log::col;
+use sitl_plant::harness::sweep::{TUMBLE_TILT_DEG, monte_carlo_cases, run_all};
 use sitl_plant::harness::{MemorySink, NoClock, RunOptions, Summary, builtin, run};
 use std::sync::OnceLock;
 
@@ -154,4 +156,45 @@ fn pid_mean_rms_is_at_least_three_times_smdo() {
         "mean RMS PID {pid:.4} m, SMDO {smdo:.4} m (×{:.2})",
         pid / smdo
     );
+}
+
+/// `x4 sim paper --seeds 20`: Dryden light seeds 0–19 over the chapter's wind, as the CLI
+/// flies them (in parallel, default options).
+fn twenty_dryden_seeds() -> &'static Vec<Summary> {
+    static RUNS: OnceLock<Vec<Summary>> = OnceLock::new();
+    RUNS.get_or_init(|| {
+        let paper = builtin("paper", None).expect("built-in");
+        run_all(&monte_carlo_cases(&paper, 20), &RunOptions::default())
+    })
+}
+
+#[test]
+fn paper_flies_twenty_dryden_seeds_without_a_tumble() {
+    for (seed, s) in twenty_dryden_seeds().iter().enumerate() {
+        for v in &s.per_vehicle {
+            assert!(
+                v.tumbled_at.is_none() && v.max_tilt_deg <= TUMBLE_TILT_DEG,
+                "seed {seed}: vehicle {} tumbled at {:?} s (tilt {:.1}°)",
+                v.vehicle,
+                v.tumbled_at,
+                v.max_tilt_deg
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore = "not met by the default tuning: seeds 2, 3, 7 and 12 lose the formation (worst \
+            separation RMS error 0.42, 0.44, 0.38, 0.46 m over [6, 10] s), without a tumble"]
+fn paper_keeps_the_formation_in_twenty_dryden_seeds() {
+    for (seed, s) in twenty_dryden_seeds().iter().enumerate() {
+        for p in &s.separations {
+            assert!(
+                p.error.rms <= 0.3,
+                "seed {seed}: separation {:?} RMS error {:.3} m",
+                p.pair,
+                p.error.rms
+            );
+        }
+    }
 }

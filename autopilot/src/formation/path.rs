@@ -22,7 +22,9 @@ pub struct SinusoidPath {
     pub wavelength: f64,
     /// Cruise altitude above the origin, m (2).
     pub altitude: f64,
-    /// Duration of the quintic climb, s (2).
+    /// Duration of the quintic climb, s (3: a peak climb rate of 1.25 m/s, under PX4's
+    /// take-off speed MPC_TKO_SPEED of 1.5 m/s, through the 1 m surface layer where the wind
+    /// ramps in; the 2 s climb crossed it at 1.9 m/s and doubled the Dryden tumbles).
     pub climb_time: f64,
     /// Duration of the quintic speed ramp, s (2).
     pub speed_ramp_time: f64,
@@ -37,7 +39,7 @@ impl Default for SinusoidPath {
             amplitude: 1.0,
             wavelength: 10.0,
             altitude: 2.0,
-            climb_time: 2.0,
+            climb_time: 3.0,
             speed_ramp_time: 2.0,
         }
     }
