@@ -35,6 +35,13 @@
 //! the gust ratio's limit (0.219 m), but its hover error (1.3 mm) misses issue 3's 1 mm,
 //! follower 1 is at 0.135 m RMS in `paper` and `reconfigure` settles in 4.9 s: not the
 //! default; the next search starts from it.
+//! `robust-candidate.args` is the best of a search from the default of session 3 (the 3 s
+//! climb, yaw give 0.08) with all 20 Dryden seeds scored (`--dryden 20`, seed 22, 27 rounds):
+//! the formation is kept in all 20 and, unlike a search fitted to those seeds alone, it holds on
+//! fresh ones (`probe --seeds-from 20` / `40`: 2 and 4 of 20 fail, no tumble; the default fails
+//! 5 and 4 with a tumble each), but follower 1 is at 0.106 m in `paper`, the fault adds 0.054 m
+//! RMS and 0.160 m max and rotor 1's torque goes ×2.52: not the default; continue from it with
+//! the fault's figures weighed more.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
