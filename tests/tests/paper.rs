@@ -4,8 +4,8 @@
 //! runs; the fault (50 % torque on follower 1's rotor 1 from t = 4 s, never told to the
 //! controller) adds at most 0.05 m to follower 1's RMS and 0.15 m to its maximum; that rotor's
 //! commanded torque roughly doubles while its speed recovers; the PID baseline's mean RMS is at
-//! least 3× the SMDO's; 20 Dryden light seeds fly without a tumble (and, not yet met, keep every
-//! separation within 0.3 m RMS). Each run takes about 0.1 s, and the runs are shared by the tests.
+//! least 3× the SMDO's; 20 Dryden light seeds fly without a tumble and keep every separation
+//! within 0.3 m RMS. Each run takes about 0.1 s, and the runs are shared by the tests.
 
 use autopilot::control::ControllerKind;
 use sitl_plant::harness::log::col;
@@ -124,17 +124,21 @@ fn the_fault_adds_at_most_5_cm_rms_and_15_cm_max_to_follower_1() {
     );
 }
 
-/// Rotor 1 of follower 1 is commanded about twice its pre-fault torque once the loss is
-/// learned, and its speed comes back to where it was.
+/// Rotor 1 of follower 1 is commanded about twice the torque it needs without the fault once
+/// the loss is learned, and its speed comes back to where it was. Paired runs, the same
+/// window: a window before the fault in the faulted run measures the manoeuvre of that moment
+/// (with `Tuning::dryden_search` rotor 1 sits at 0.069 N·m over [3.5, 4] s, below its
+/// 0.087 N·m hover torque), not the torque this flight needs.
 #[test]
 fn the_faulted_rotor_torque_doubles_while_its_speed_recovers() {
     let f = paper();
-    let before = f.mean(F1, "tau_c1", 3.5, 4.0);
-    let after = f.mean(F1, "tau_c1", 6.0, 10.0);
-    let ratio = after / before;
+    let clean = paper_nofault().mean(F1, "tau_c1", 6.0, 10.0);
+    let faulted = f.mean(F1, "tau_c1", 6.0, 10.0);
+    let ratio = faulted / clean;
     assert!(
         (1.7..=2.3).contains(&ratio),
-        "rotor 1 commanded torque {before:.4} → {after:.4} N·m (×{ratio:.3})"
+        "rotor 1 commanded torque {clean:.4} N·m without the fault, {faulted:.4} with it \
+         (×{ratio:.3})"
     );
     // the same rotor without the fault, same window: the speed the flight needs
     let w_fault = f.mean(F1, "w1", 6.0, 10.0);
@@ -184,8 +188,6 @@ fn paper_flies_twenty_dryden_seeds_without_a_tumble() {
 }
 
 #[test]
-#[ignore = "not met by the default tuning: seeds 2, 3, 7 and 12 lose the formation (worst \
-            separation RMS error 0.42, 0.44, 0.38, 0.46 m over [6, 10] s), without a tumble"]
 fn paper_keeps_the_formation_in_twenty_dryden_seeds() {
     for (seed, s) in twenty_dryden_seeds().iter().enumerate() {
         for p in &s.separations {

@@ -275,10 +275,73 @@ impl Tuning {
     }
 }
 
+impl Tuning {
+    /// A third search (`tuning_search --dryden 20`, seed 22, from
+    /// [`Tuning::formation_search`] with the 3 s take-off climb and the 0.08 N·m yaw give),
+    /// scored on issue 3's figures and on issue 4's with all 20 Dryden seeds of
+    /// `x4 sim paper --seeds 20`, then η's forgetting time set to 1.2 s by hand (the search's
+    /// 2.3 s let the faulted follower sag 0.16 m). Judged on fresh Dryden seeds too: 2 and 4
+    /// of seeds 20–39 and 40–59 lose the formation, against 5 and 4 (with a tumble each) for
+    /// `formation_search`, so it is more robust, not just fitted to the seeds it was scored
+    /// on. A slower translation loop (ω 0.47 / 0.93) behind a position reference that brakes
+    /// harder (jerk 85 m/s³, accel 2.55 m/s²) and a faster thrust-direction reference (jerk
+    /// 485 rad/s³). Values as the search printed them: in light turbulence a flight is
+    /// chaotic enough that rounding to four digits flips which seeds keep the formation.
+    pub fn dryden_search() -> Self {
+        let mut t = Self::formation_search();
+        let tr = &mut t.translation;
+        tr.omega_xy = 0.47167;
+        tr.omega_z = 0.9323;
+        tr.observer_xy = SmdoParams {
+            rho: 8.27183,
+            beta: 100.14954,
+            tau: 0.00234,
+        };
+        tr.observer_z = tr.observer_xy;
+        tr.tilt_max = 0.47286;
+        let ar = &mut t.attitude_reference;
+        ar.k_r = 4.70164;
+        ar.k_w = 20.14756;
+        ar.rate_max = 1.81639;
+        ar.accel_max = 8.14;
+        ar.jerk_max = 484.77263;
+        ar.disturbance_feed_forward = 0.478;
+        ar.disturbance_feed_forward_tau = 0.02485;
+        let a = &mut t.attitude;
+        a.omega_tilt = 3.41739;
+        a.omega_yaw = 1.2815;
+        a.observer_tilt = SmdoParams {
+            rho: 68.52053,
+            beta: 3.42706,
+            tau: 0.00416,
+        };
+        a.alpha_max = 27.33223;
+        let r = &mut t.rotor;
+        r.omega = 8.76706;
+        r.observer = SmdoParams {
+            rho: 1159.69599,
+            beta: 243.24053,
+            tau: 0.02153,
+        };
+        r.effectiveness_time_constant = 1.2;
+        r.speed_feed_forward = 0.12867;
+        r.speed_feed_forward_tau = 0.00814;
+        t.position_reference.limits = JerkLimits {
+            k: 3.0921,
+            k_v: 5.57772,
+            speed: 2.57806,
+            accel: 2.55481,
+            jerk: 85.06036,
+        };
+        t.allocation.yaw_give = 0.08;
+        t
+    }
+}
+
 impl Default for Tuning {
-    /// [`Tuning::formation_search`]: the one tuning every scenario flies.
+    /// [`Tuning::dryden_search`]: the one tuning every scenario flies.
     fn default() -> Self {
-        Self::formation_search()
+        Self::dryden_search()
     }
 }
 

@@ -27,15 +27,15 @@ pub struct StartSchedule {
 }
 
 impl Default for StartSchedule {
-    /// The chapter's holds. Placement's blend is the formation search's
-    /// (`Tuning::formation_search`); Anti-Collision's stays at the recipe's 3.82 s (§8.2): the
-    /// search's shorter one had follower 2 catch up at 5.7 m/s, more than a vehicle accepts in
-    /// OFFBOARD (5 m/s).
+    /// The chapter's holds. Placement's blend is the Dryden search's (`Tuning::dryden_search`;
+    /// its climb is then stretched to keep under ENTRY_CLIMB_SPEED); Anti-Collision's stays at
+    /// the recipe's 3.82 s (§8.2): a search's shorter one had follower 2 catch up at 5.7 m/s,
+    /// more than a vehicle accepts in OFFBOARD (5 m/s).
     fn default() -> Self {
         StartSchedule {
             placement_hold: 1.0,
             anti_collision_hold: 2.0,
-            placement_blend: 2.595,
+            placement_blend: 1.70773,
             anti_collision_blend: 3.82,
         }
     }
