@@ -41,7 +41,8 @@
 //! fresh ones (`probe --seeds-from 20` / `40`: 2 and 4 of 20 fail, no tumble; the default fails
 //! 5 and 4 with a tumble each), but follower 1 is at 0.106 m in `paper`, the fault adds 0.054 m
 //! RMS and 0.160 m max and rotor 1's torque goes ×2.52: not the default; continue from it with
-//! the fault's figures weighed more.
+//! the fault's figures weighed more. With η's forgetting time set to 1.2 s by hand it meets
+//! them, and is `Tuning::dryden_search`, the default since.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
