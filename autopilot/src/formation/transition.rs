@@ -191,14 +191,17 @@ pub(super) fn fly(
         }
         None => None,
     };
-    let from_of = |v: usize| match (tr.origins[v], under) {
-        (Origin::Moving(_), Some(under)) => under[v],
+    let from_of = |v: usize, origin: Origin| match (origin, under.and_then(|u| u.get(v))) {
+        (Origin::Moving(_), Some(under)) => *under,
         (origin, _) => origin.reference(&inp.path),
     };
-    let pivot = tr.pivot.map(|p| (from_of(p), out[p]));
-    for (v, o) in out.iter_mut().enumerate() {
-        let from = from_of(v);
-        *o = match (tr.origins[v], &pivot) {
+    let pivot = tr
+        .pivot
+        .and_then(|p| Some((from_of(p, *tr.origins.get(p)?), *out.get(p)?)));
+    // A vehicle beyond those the change knew of would fly its layout's command unblended.
+    for (v, (o, &origin)) in out.iter_mut().zip(&tr.origins).enumerate() {
+        let from = from_of(v, origin);
+        *o = match (origin, &pivot) {
             (Origin::Moving(_), Some((pivot_from, pivot_to))) => {
                 tr.turn.blend(pivot_from, pivot_to, &from, o, s)
             }
