@@ -38,7 +38,7 @@ pub use plan::{
 };
 pub use smoothstep::Quintic;
 pub use strategy::{anti_collision, placement};
-pub use turn::TurnBlend;
+pub use turn::{TurnBlend, TurnStep};
 
 use nalgebra::Vector3;
 

@@ -425,7 +425,6 @@ fn stage_inputs<'a>(
             heading,
             follow_neighbours,
         },
-        path: plan.path.sample(t),
         parked,
     }
 }

@@ -64,8 +64,6 @@ struct Interrupted {
 pub(super) struct StageInputs<'a> {
     /// The layout inputs (`follow_neighbours` is turned off under a transition).
     pub layout: LayoutInputs<'a>,
-    /// The path at `layout.t`.
-    pub path: Reference,
     /// Where each vehicle that left the formation holds.
     pub parked: &'a [Option<Vector3<f64>>],
 }
@@ -191,20 +189,19 @@ pub(super) fn fly(
         }
         None => None,
     };
+    let path = inp.layout.path.sample(t);
     let from_of = |v: usize, origin: Origin| match (origin, under.and_then(|u| u.get(v))) {
         (Origin::Moving(_), Some(under)) => *under,
-        (origin, _) => origin.reference(&inp.path),
+        (origin, _) => origin.reference(&path),
     };
-    let pivot = tr
+    let turn = tr
         .pivot
-        .and_then(|p| Some((from_of(p, *tr.origins.get(p)?), *out.get(p)?)));
+        .and_then(|p| Some(tr.turn.at(s, &from_of(p, *tr.origins.get(p)?), out.get(p)?)));
     // A vehicle beyond those the change knew of would fly its layout's command unblended.
     for (v, (o, &origin)) in out.iter_mut().zip(&tr.origins).enumerate() {
         let from = from_of(v, origin);
-        *o = match (origin, &pivot) {
-            (Origin::Moving(_), Some((pivot_from, pivot_to))) => {
-                tr.turn.blend(pivot_from, pivot_to, &from, o, s)
-            }
+        *o = match (origin, &turn) {
+            (Origin::Moving(_), Some(turn)) => turn.blend(&from, o),
             _ => blend(&from, o, s),
         };
     }

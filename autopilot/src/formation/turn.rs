@@ -63,37 +63,57 @@ impl TurnBlend {
         self.angle
     }
 
-    /// The command of a vehicle whose transition runs from `from` to `to` while the pivot's
-    /// runs from `pivot_from` to `pivot_to`, at fraction `s` of the transition: the pivot's
-    /// own straight blend, plus the vehicle's old offset from the pivot turned by `s` of the
-    /// turn, plus `s` of what the full turn leaves over. Exact first and second derivatives;
-    /// with no turn it is the straight blend of [`super::blend`].
-    pub fn blend(
-        &self,
-        pivot_from: &Reference,
-        pivot_to: &Reference,
-        from: &Reference,
-        to: &Reference,
-        s: Quintic,
-    ) -> Reference {
+    /// The turn at fraction `s` of the transition, with the pivot's own transition running
+    /// from `pivot_from` to `pivot_to`: what every vehicle's command shares at that step,
+    /// worked out once for all of them.
+    pub fn at(&self, s: Quintic, pivot_from: &Reference, pivot_to: &Reference) -> TurnStep {
         let k = self.axis.cross_matrix();
         let turned = Rotation3::from_axis_angle(&self.axis, s.value * self.angle).into_inner();
         let full = Rotation3::from_axis_angle(&self.axis, self.angle).into_inner();
         // p = P_from + s·(P_to − P_from) + A(s)·φ + s·τ, with A(s) = R(s) − s·R(1).
-        let a0 = turned - full * s.value;
-        let a1 = k * turned * self.angle - full;
-        let a2 = k * k * turned * (self.angle * self.angle);
+        TurnStep {
+            a0: turned - full * s.value,
+            a1: k * turned * self.angle - full,
+            a2: k * k * turned * (self.angle * self.angle),
+            s,
+            pivot_from: *pivot_from,
+            pivot_to: *pivot_to,
+            pivot: super::blend(pivot_from, pivot_to, s),
+        }
+    }
+}
+
+/// A [`TurnBlend`] at one step: A(s) = R(s) − s·R(1) and its first two derivatives in s,
+/// and the pivot's straight blend.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurnStep {
+    a0: Matrix3<f64>,
+    a1: Matrix3<f64>,
+    a2: Matrix3<f64>,
+    s: Quintic,
+    pivot_from: Reference,
+    pivot_to: Reference,
+    pivot: Reference,
+}
+
+impl TurnStep {
+    /// The command of a vehicle whose transition runs from `from` to `to`: the pivot's own
+    /// straight blend, plus the vehicle's old offset from the pivot turned by `s` of the
+    /// turn, plus `s` of what the full turn leaves over. Exact first and second derivatives;
+    /// with no turn it is the straight blend of [`super::blend`].
+    pub fn blend(&self, from: &Reference, to: &Reference) -> Reference {
+        let (a0, a1, a2, s) = (self.a0, self.a1, self.a2, self.s);
         let (phi, dphi, ddphi) = (
-            from.position - pivot_from.position,
-            from.velocity - pivot_from.velocity,
-            from.acceleration - pivot_from.acceleration,
+            from.position - self.pivot_from.position,
+            from.velocity - self.pivot_from.velocity,
+            from.acceleration - self.pivot_from.acceleration,
         );
         let (tau, dtau, ddtau) = (
-            to.position - pivot_to.position,
-            to.velocity - pivot_to.velocity,
-            to.acceleration - pivot_to.acceleration,
+            to.position - self.pivot_to.position,
+            to.velocity - self.pivot_to.velocity,
+            to.acceleration - self.pivot_to.acceleration,
         );
-        let pivot = super::blend(pivot_from, pivot_to, s);
+        let pivot = &self.pivot;
         Reference {
             position: pivot.position + a0 * phi + tau * s.value,
             velocity: pivot.velocity
@@ -148,18 +168,11 @@ mod tests {
         let pivot = at(Vector3::new(5.0, 1.0, -3.0), v);
         for k in 0..=20 {
             let s = Quintic::at(k as f64 * 0.1, 2.0);
+            let step = turn.at(s, &pivot, &pivot);
             let p: Vec<_> = from
                 .iter()
                 .zip(&to)
-                .map(|(f, t)| {
-                    turn.blend(
-                        &pivot,
-                        &pivot,
-                        &at(pivot.position + f, v),
-                        &at(pivot.position + t, v),
-                        s,
-                    )
-                })
+                .map(|(f, t)| step.blend(&at(pivot.position + f, v), &at(pivot.position + t, v)))
                 .collect();
             for (a, b) in [(&pivot, &p[0]), (&pivot, &p[1]), (&p[0], &p[1])] {
                 let d = (a.position - b.position).norm();
@@ -200,12 +213,14 @@ mod tests {
         let p0 = Vector3::new(0.0, 0.0, -2.0);
         let cmd = |t: f64| {
             let s = Quintic::at(t, duration);
-            turn.blend(
+            turn.at(
+                s,
                 &reference(p0, vp, t),
                 &reference(p0 + Vector3::new(0.5, 0.0, 0.0), vp, t),
+            )
+            .blend(
                 &reference(p0 + from_off[0], vf, t),
                 &reference(p0 + Vector3::new(0.5, 0.0, 0.0) + to_off[0], vt, t),
-                s,
             )
         };
         let start = cmd(0.0);
