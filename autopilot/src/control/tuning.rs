@@ -288,6 +288,9 @@ impl Tuning {
     /// 485 rad/s³). Values as the search printed them: in light turbulence a flight is
     /// chaotic enough that rounding to four digits flips which seeds keep the formation.
     pub fn dryden_search() -> Self {
+        // Only what the search moved; the rest (the yaw give, the thrust-direction
+        // reference's acceleration bound and dv̂/dt share, the attitude observer's τ) is
+        // formation_search's.
         let mut t = Self::formation_search();
         let tr = &mut t.translation;
         tr.omega_xy = 0.47167;
@@ -303,18 +306,13 @@ impl Tuning {
         ar.k_r = 4.70164;
         ar.k_w = 20.14756;
         ar.rate_max = 1.81639;
-        ar.accel_max = 8.14;
         ar.jerk_max = 484.77263;
-        ar.disturbance_feed_forward = 0.478;
         ar.disturbance_feed_forward_tau = 0.02485;
         let a = &mut t.attitude;
         a.omega_tilt = 3.41739;
         a.omega_yaw = 1.2815;
-        a.observer_tilt = SmdoParams {
-            rho: 68.52053,
-            beta: 3.42706,
-            tau: 0.00416,
-        };
+        a.observer_tilt.rho = 68.52053;
+        a.observer_tilt.beta = 3.42706;
         a.alpha_max = 27.33223;
         let r = &mut t.rotor;
         r.omega = 8.76706;
@@ -333,7 +331,6 @@ impl Tuning {
             accel: 2.55481,
             jerk: 85.06036,
         };
-        t.allocation.yaw_give = 0.08;
         t
     }
 }
