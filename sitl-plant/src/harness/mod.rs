@@ -10,6 +10,7 @@ pub mod run;
 pub mod scenario;
 pub mod sitl;
 pub mod sitl_contact;
+pub mod sitl_cpu;
 pub mod sitl_host;
 pub mod sitl_loop;
 pub mod sitl_pacing;

@@ -1,6 +1,7 @@
 //! The SITL loop on its own thread: step, pace, report, until told to stop.
 
 use super::sitl::SitlWorld;
+use super::sitl_cpu::{CpuMeter, CpuUse};
 use super::sitl_pacing::Pacer;
 use autopilot::link::host::HostBus;
 use std::sync::Arc;
@@ -24,6 +25,8 @@ pub enum SitlReport {
         late: u64,
         /// Steps so far.
         steps: u64,
+        /// CPU use over the window: the physics thread's and the whole process's.
+        cpu: Option<CpuUse>,
     },
     /// The loop has stopped: its totals.
     Stopped(LoopStats),
@@ -44,6 +47,8 @@ pub struct LoopStats {
     pub sim: f64,
     /// Wall time of the whole run, s.
     pub wall: f64,
+    /// CPU use over the whole run: the physics thread's and the whole process's.
+    pub cpu: Option<CpuUse>,
 }
 
 impl LoopStats {
@@ -67,6 +72,7 @@ pub fn run_paced(
     let start = std::time::Instant::now();
     let sim0 = world.time().as_secs_f64();
     let mut last = start;
+    let mut meter = CpuMeter::start();
     while !stop.load(Ordering::Relaxed) && !bus.closed() {
         world.step(&mut bus);
         for n in world.drain_notes() {
@@ -85,6 +91,7 @@ pub fn run_paced(
                 slips: pacer.slips(),
                 late,
                 steps,
+                cpu: meter.lap(),
             });
         }
     }
@@ -95,6 +102,7 @@ pub fn run_paced(
         slips: pacer.slips(),
         sim: world.time().as_secs_f64() - sim0,
         wall: start.elapsed().as_secs_f64(),
+        cpu: meter.total(),
     }));
     world
 }

@@ -13,6 +13,7 @@ use autopilot::vehicle::TangentPlane;
 use sitl_plant::harness::Scenario;
 use sitl_plant::harness::builtin;
 use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
+use sitl_plant::harness::sitl_cpu::CpuUse;
 use sitl_plant::harness::sitl_loop::{SitlReport, run_paced};
 use sitl_plant::harness::sitl_scenario::{LeaderFlight, leader_flight};
 use std::io::Write;
@@ -189,19 +190,21 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         .name("sitl-physics".into())
         .spawn(move || {
             run_paced(world, host, speed, sim_stop, Duration::from_secs(5), |r| match r {
-                SitlReport::Rate { sim, rtf, target, slips, late, .. } => {
-                    println!("sim t = {sim:.1} s, real-time factor {rtf:.2} (target {target}), {slips} slips, {late} late steps");
+                SitlReport::Rate { sim, rtf, target, slips, late, cpu, .. } => {
+                    let cpu = CpuUse::describe(cpu);
+                    println!("sim t = {sim:.1} s, real-time factor {rtf:.2} (target {target}), {slips} slips, {late} late steps, {cpu}");
                     let _ = std::io::stdout().flush();
                 }
                 SitlReport::Note(n) => println!("{n}"),
                 SitlReport::Stopped(s) => println!(
-                    "physics: {} steps, {} late ({:.3} %), {} slips, {:.1} s simulated in {:.1} s",
+                    "physics: {} steps, {} late ({:.3} %), {} slips, {:.1} s simulated in {:.1} s, {}",
                     s.steps,
                     s.late,
                     100.0 * s.late_fraction(),
                     s.slips,
                     s.sim,
-                    s.wall
+                    s.wall,
+                    CpuUse::describe(s.cpu)
                 ),
             });
         })
