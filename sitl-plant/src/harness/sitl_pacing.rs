@@ -51,15 +51,15 @@ impl Pacer {
 
     /// Call after each step with the simulated time reached: sleeps while ahead of schedule.
     pub fn pace(&mut self, sim: f64) {
+        self.steps += 1;
         if self.speed.is_infinite() {
-            // `--speed max`: never sleep, never count slips.
+            // `--speed max`: never sleep, never count slips or late steps.
             return;
         }
         let target = Duration::from_secs_f64(((sim - self.sim_origin) / self.speed).max(0.0));
         let elapsed = self.origin.elapsed();
         let period = Duration::from_secs_f64(((sim - self.last_sim) / self.speed).max(0.0));
         self.last_sim = sim;
-        self.steps += 1;
         if elapsed > target + period {
             self.late += 1;
         }
@@ -91,8 +91,24 @@ impl Pacer {
         self.slips
     }
 
-    /// Steps paced so far, and how many of them ended more than a step period late.
+    /// Steps run so far, and how many of them ended more than a step period late.
     pub fn late_steps(&self) -> (u64, u64) {
         (self.steps, self.late)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Pacer;
+
+    #[test]
+    fn at_speed_max_every_step_is_counted_and_none_is_late() {
+        // `x4 sitl --speed max` prints "physics: N steps" at exit: the steps it ran.
+        let mut p = Pacer::new(f64::INFINITY, 0.0);
+        for k in 1..=2_000 {
+            p.pace(k as f64 * 1e-3);
+        }
+        assert_eq!(p.late_steps(), (2_000, 0));
+        assert_eq!(p.slips(), 0);
     }
 }
