@@ -114,7 +114,31 @@ impl FormationGeometry {
 
     /// Offset of a slot from the leader, world-aligned: (row − col)·Δ₁ + col·Δ₂.
     pub fn slot_offset(&self, slot: SlotIndex) -> Vector3<f64> {
-        (slot.row - slot.col) as f64 * self.right_step() + slot.col as f64 * self.left_step()
+        self.steps().slot_offset(slot)
+    }
+
+    /// Δ₁ and Δ₂ worked out once, for the offsets of many slots (each takes square roots).
+    pub(super) fn steps(&self) -> LatticeSteps {
+        LatticeSteps {
+            right: self.right_step(),
+            left: self.left_step(),
+        }
+    }
+}
+
+/// The lattice's two steps from a slot to the slots behind it, Δ₁ (right) and Δ₂ (left).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct LatticeSteps {
+    /// Δ₁, [`FormationGeometry::right_step`].
+    pub(super) right: Vector3<f64>,
+    /// Δ₂, [`FormationGeometry::left_step`].
+    pub(super) left: Vector3<f64>,
+}
+
+impl LatticeSteps {
+    /// [`FormationGeometry::slot_offset`]: (row − col)·Δ₁ + col·Δ₂.
+    pub(super) fn slot_offset(&self, slot: SlotIndex) -> Vector3<f64> {
+        (slot.row - slot.col) as f64 * self.right + slot.col as f64 * self.left
     }
 }
 

@@ -79,8 +79,11 @@ pub struct LayoutInputs<'a> {
 impl Layout {
     /// Writes the command of every member into `out[vehicle]` (others are left alone).
     ///
-    /// Slots are visited in order, so each Anti-Collision vehicle uses the measured
-    /// positions of vehicles whose commands came before it: a DAG, one pass.
+    /// Each Anti-Collision slot uses the commands of the vehicle ahead and of its lateral
+    /// neighbour, both in the column to its right: a DAG, one pass, column by column. The
+    /// slots of one column do not depend on each other, so their chains of square roots and
+    /// divisions overlap in the CPU; row by row, each slot waited for the one beside it. The
+    /// arithmetic of every slot is the same either way.
     pub fn commands(&self, inp: &LayoutInputs, out: &mut [Reference]) {
         let Some(&leader_vehicle) = self.members.first() else {
             return;
@@ -88,35 +91,38 @@ impl Layout {
         let mut leader_cmd = inp.path.sample(inp.t);
         leader_cmd.position += self.path_offset;
         let leader = &inp.fixes[leader_vehicle];
+        out[leader_vehicle] = leader_cmd;
         let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), inp.heading);
-        let offset = |slot: SlotIndex| turn * self.geometry.slot_offset(slot);
-        for (slot_no, &v) in self.members.iter().enumerate() {
-            let slot = SlotIndex::of_vehicle(slot_no);
-            let (slot_ref, wait, entry) = match Role::of_slot(slot_no) {
-                Role::Tracking => {
-                    out[v] = leader_cmd;
-                    continue;
-                }
-                Role::Placement => (
-                    placement(leader, leader_cmd.acceleration, offset(slot)),
-                    inp.schedule.placement_hold,
-                    inp.schedule.placement_blend,
-                ),
-                Role::AntiCollision => {
+        let steps = self.geometry.steps();
+        let left_step = turn * steps.left;
+        let cruise = inp.path.cruise_altitude();
+        let n = self.members.len();
+        let last_row = SlotIndex::of_vehicle(n - 1).row;
+        for col in 0..=last_row {
+            for row in col.max(1)..=last_row {
+                let slot = SlotIndex { row, col };
+                let Some(&v) = self.members.get(slot.vehicle()) else {
+                    break; // the last row, not full
+                };
+                let base = steps.slot_offset(slot);
+                let offset = turn * base;
+                let (slot_ref, wait, entry) = if col == 0 {
+                    (
+                        placement(leader, leader_cmd.acceleration, offset),
+                        inp.schedule.placement_hold,
+                        inp.schedule.placement_blend,
+                    )
+                } else {
                     let front = self.members[SlotIndex {
-                        row: slot.row - 1,
-                        col: slot.col - 1,
+                        row: row - 1,
+                        col: col - 1,
                     }
                     .vehicle()];
-                    let lateral = self.members[SlotIndex {
-                        row: slot.row,
-                        col: slot.col - 1,
-                    }
-                    .vehicle()];
+                    let lateral = self.members[slot.vehicle() - 1];
                     let mut r = anti_collision(
                         &settled_fix(&inp.fixes[front], &out[front], inp.follow_neighbours),
                         &settled_fix(&inp.fixes[lateral], &out[lateral], inp.follow_neighbours),
-                        turn * self.geometry.left_step(),
+                        left_step,
                         self.geometry.spacing,
                         leader,
                         leader_cmd.acceleration,
@@ -124,7 +130,7 @@ impl Layout {
                     // Each Anti-Collision slot follows vehicles that follow others: down a
                     // long row their errors would add up (string instability). The slot is
                     // kept within ANTI_COLLISION_REACH of where the leader alone puts it.
-                    let nominal = leader.position + offset(slot);
+                    let nominal = leader.position + offset;
                     let away = r.position - nominal;
                     if away.norm() > ANTI_COLLISION_REACH {
                         r.position = nominal + away * (ANTI_COLLISION_REACH / away.norm());
@@ -134,16 +140,16 @@ impl Layout {
                         inp.schedule.anti_collision_hold,
                         inp.schedule.anti_collision_blend,
                     )
-                }
-            };
-            // Deep rows of a large triangle climb far: their entry lasts long enough that
-            // the quintic's peak climb rate stays under ENTRY_CLIMB_SPEED.
-            let entry = entry.max(entry_time(&self.geometry, inp.path, slot));
-            out[v] = blend(
-                &Reference::hold(inp.holds[v]),
-                &slot_ref,
-                Quintic::at(inp.t - wait, entry),
-            );
+                };
+                // Deep rows of a large triangle climb far: their entry lasts long enough
+                // that the quintic's peak climb rate stays under ENTRY_CLIMB_SPEED.
+                let entry = entry.max(entry_for(base.z, cruise));
+                out[v] = blend(
+                    &Reference::hold(inp.holds[v]),
+                    &slot_ref,
+                    Quintic::at(inp.t - wait, entry),
+                );
+            }
         }
     }
 }
@@ -183,7 +189,13 @@ pub const ENTRY_CLIMB_SPEED: f64 = 2.5;
 /// How long the entry of slot `slot` into a formation on `path` lasts at least, s (see
 /// [`ENTRY_CLIMB_SPEED`]).
 pub fn entry_time(geometry: &FormationGeometry, path: &LeaderPath, slot: SlotIndex) -> f64 {
-    1.875 * (geometry.slot_offset(slot).z.abs() + path.cruise_altitude()) / ENTRY_CLIMB_SPEED
+    entry_for(geometry.slot_offset(slot).z, path.cruise_altitude())
+}
+
+/// [`entry_time`] of a slot `height` m off the leader's altitude (NED z of its offset) in a
+/// formation cruising at `cruise` m.
+fn entry_for(height: f64, cruise: f64) -> f64 {
+    1.875 * (height.abs() + cruise) / ENTRY_CLIMB_SPEED
 }
 
 /// Convex blend from reference `a` into reference `b` as `s` goes from 0 to 1, with exact
