@@ -25,7 +25,7 @@ use super::metrics::{
 };
 use super::scenario::Scenario;
 use super::world::SimAgent;
-use agent::Agent;
+use agent::{Agent, Report};
 use autopilot::control::{AirframeModel, ControllerKind, FlightController};
 use autopilot::formation::{Avoidance, Reference, SpatialGrid, VehicleFix};
 use autopilot::hal::TimeUs;
@@ -257,8 +257,10 @@ fn run_loop(
             }
             a.advance(&c, s.time, dt, s.log_now, s.next);
         }
+        a.report()
     };
-    Crew::run(agents, step, opts.threads, &job, |crew| {
+    let reports = agents.iter().map(Agent::report).collect();
+    Crew::run(agents, reports, step, opts.threads, &job, |crew| {
         fly(scenario, opts, source, crew, sink, clock)
     })
 }
@@ -268,7 +270,7 @@ fn fly(
     scenario: &Scenario,
     opts: &RunOptions,
     mut source: CommandSource,
-    crew: &Crew<'_, Agent, StepData>,
+    crew: &Crew<'_, Agent, StepData, Report>,
     sink: &mut dyn RowSink,
     clock: &dyn CpuClock,
 ) -> Result<Summary, RunError> {
@@ -302,12 +304,7 @@ fn fly(
             let mut guard = crew.step_mut();
             let s = &mut *guard;
             s.fixes.clear();
-            crew.each(|_, a| {
-                s.fixes.push(VehicleFix {
-                    position: a.frame.position,
-                    velocity: a.frame.velocity,
-                })
-            });
+            crew.each_report(|r| s.fixes.push(r.fix));
             s.repulsion = source
                 .commands_before_repulsion(t, &s.fixes, &mut scratch, &mut s.commands)
                 .filter(|r| r.prepare(&s.fixes, &mut s.grid));
@@ -329,7 +326,7 @@ fn fly(
             output_wall += clock.wall() - before_wall;
         }
         samples.clear();
-        crew.each(|_, a| samples.push(a.sample));
+        crew.each_report(|r| samples.push(r.sample));
         if source.layout_version() != layout_version {
             layout_version = source.layout_version();
             metrics.set_pairs(t, source.neighbour_pairs().into_iter());

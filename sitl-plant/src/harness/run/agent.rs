@@ -6,6 +6,7 @@ use super::super::log::{Row, col};
 use super::super::metrics::MetricSample;
 use super::super::world::{SimAgent, StepOutcome};
 use autopilot::control::{ControllerDiagnostics, FlightController, Setpoint};
+use autopilot::formation::VehicleFix;
 use autopilot::hal::{SensorFrame, TimeUs};
 
 /// One vehicle of the run with everything its part of a step reads and writes, so that
@@ -21,7 +22,26 @@ pub(super) struct Agent {
     pub(super) row: Row,
 }
 
+/// What the step hands on of one vehicle's part: the fix the next step's commands come
+/// from and the metric sample.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Report {
+    pub(super) fix: VehicleFix,
+    pub(super) sample: MetricSample,
+}
+
 impl Agent {
+    /// The fix of the frame sampled for the coming step, and this step's metric sample.
+    pub(super) fn report(&self) -> Report {
+        Report {
+            fix: VehicleFix {
+                position: self.frame.position,
+                velocity: self.frame.velocity,
+            },
+            sample: self.sample,
+        }
+    }
+
     /// The vehicle's part of step `time`: control on the frame sampled before, wind and
     /// plant, the metric sample, the log row if `log_now`, and the frame of the next step
     /// at `next` (none after the last step).

@@ -13,6 +13,12 @@
 //!
 //! Which thread flies a vehicle never changes what it computes: each item's work reads only
 //! the item and the step's shared data, so the results are bit-for-bit the serial ones.
+//!
+//! Each item's work returns a small report (for the vehicles: the next fix and the metric
+//! sample), kept beside its chunk's items in one contiguous array: the stepping thread reads
+//! the reports of a step in a few sequential cache lines per chunk, where reading them out
+//! of the items themselves (kilobytes apart, and on two threads half of them in the other
+//! core's cache) missed the cache once or twice per item.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
@@ -31,9 +37,9 @@ const SPINS: u32 = 1_000;
 const WORKER_SPINS: u32 = 20_000;
 
 /// What a crew's threads share: the items in chunks, the step's data, the claim counter.
-pub(super) struct Crew<'j, T, S> {
-    job: Job<'j, T, S>,
-    chunks: Vec<Mutex<Vec<T>>>,
+pub(super) struct Crew<'j, T, S, O> {
+    job: Job<'j, T, S, O>,
+    chunks: Vec<Mutex<Chunk<T, O>>>,
     chunk_len: usize,
     step: RwLock<S>,
     /// Per group of chunks (one group per thread): step number (high 32 bits) and next
@@ -49,23 +55,32 @@ pub(super) struct Crew<'j, T, S> {
     panicked: AtomicBool,
 }
 
-/// The work of one item: item, its index, the step's data.
-pub(super) type Job<'a, T, S> = &'a (dyn Fn(&mut T, usize, &S) + Sync);
+/// The work of one item: item, its index, the step's data; returns the item's report.
+pub(super) type Job<'a, T, S, O> = &'a (dyn Fn(&mut T, usize, &S) -> O + Sync);
+
+/// Some consecutive items and their last reports, `reports[k]` being `items[k]`'s.
+struct Chunk<T, O> {
+    items: Vec<T>,
+    reports: Vec<O>,
+}
 
 fn lock<X>(m: &Mutex<X>) -> MutexGuard<'_, X> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
+impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
     /// Runs `body` with a crew of `threads` (≥ 1, the calling thread one of them) over
-    /// `items`, each step's work per item being `job`.
+    /// `items`, each step's work per item being `job`; `reports` are the items' reports
+    /// before the first step, one per item.
     pub(super) fn run<R>(
         items: Vec<T>,
+        reports: Vec<O>,
         step: S,
         threads: usize,
-        job: Job<'j, T, S>,
-        body: impl FnOnce(&Crew<'j, T, S>) -> R,
+        job: Job<'j, T, S, O>,
+        body: impl FnOnce(&Crew<'j, T, S, O>) -> R,
     ) -> R {
+        assert_eq!(items.len(), reports.len(), "one report per item");
         let threads = threads.max(1);
         // Several chunks per thread, so a thread that falls behind leaves work to the others.
         let chunk_len = if threads == 1 {
@@ -76,8 +91,12 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
         let group_len = items.len().div_ceil(chunk_len).div_ceil(threads).max(1);
         let mut chunks = Vec::new();
         let mut items = items.into_iter().peekable();
+        let mut reports = reports.into_iter();
         while items.peek().is_some() {
-            chunks.push(Mutex::new(items.by_ref().take(chunk_len).collect()));
+            chunks.push(Mutex::new(Chunk {
+                items: items.by_ref().take(chunk_len).collect(),
+                reports: reports.by_ref().take(chunk_len).collect(),
+            }));
         }
         let crew = Crew {
             job,
@@ -125,11 +144,18 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
         mut f: impl FnMut(usize, &mut T) -> Result<(), E>,
     ) -> Result<(), E> {
         for (c, chunk) in self.chunks.iter().enumerate() {
-            for (k, item) in lock(chunk).iter_mut().enumerate() {
+            for (k, item) in lock(chunk).items.iter_mut().enumerate() {
                 f(c * self.chunk_len + k, item)?;
             }
         }
         Ok(())
+    }
+
+    /// Calls `f` on every item's last report in order (between steps).
+    pub(super) fn each_report(&self, mut f: impl FnMut(&O)) {
+        for chunk in &self.chunks {
+            lock(chunk).reports.iter().for_each(&mut f);
+        }
     }
 
     /// Does the job on every item, on every thread of the crew, and returns when all is
@@ -197,9 +223,10 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
                 }
                 {
                     let step = self.step_ref();
-                    let mut items = lock(&self.chunks[chunk]);
-                    for (k, item) in items.iter_mut().enumerate() {
-                        (self.job)(item, chunk * self.chunk_len + k, &step);
+                    let mut guard = lock(&self.chunks[chunk]);
+                    let Chunk { items, reports } = &mut *guard;
+                    for (k, (item, report)) in items.iter_mut().zip(reports).enumerate() {
+                        *report = (self.job)(item, chunk * self.chunk_len + k, &step);
                     }
                 }
                 self.done.fetch_add(1, Ordering::Release);
@@ -244,9 +271,9 @@ impl<'j, T: Send, S: Send + Sync> Crew<'j, T, S> {
 }
 
 /// Ends the workers when the body returns (or unwinds).
-struct StopOnDrop<'a, 'j, T, S>(&'a Crew<'j, T, S>);
+struct StopOnDrop<'a, 'j, T, S, O>(&'a Crew<'j, T, S, O>);
 
-impl<T, S> Drop for StopOnDrop<'_, '_, T, S> {
+impl<T, S, O> Drop for StopOnDrop<'_, '_, T, S, O> {
     fn drop(&mut self) {
         self.0.stop.store(true, Ordering::Release);
         let _g = lock(&self.0.sleep.0);
@@ -255,9 +282,9 @@ impl<T, S> Drop for StopOnDrop<'_, '_, T, S> {
 }
 
 /// Tells the stepping thread a worker died, so it does not wait for its chunk forever.
-struct PanicFlag<'a, 'j, T, S>(&'a Crew<'j, T, S>);
+struct PanicFlag<'a, 'j, T, S, O>(&'a Crew<'j, T, S, O>);
 
-impl<T, S> Drop for PanicFlag<'_, '_, T, S> {
+impl<T, S, O> Drop for PanicFlag<'_, '_, T, S, O> {
     fn drop(&mut self) {
         if std::thread::panicking() {
             self.0.panicked.store(true, Ordering::Release);
@@ -269,8 +296,8 @@ impl<T, S> Drop for PanicFlag<'_, '_, T, S> {
 mod tests {
     use super::*;
 
-    /// Every item is worked on exactly once per step, whatever the number of threads, and
-    /// sees that step's data.
+    /// Every item is worked on exactly once per step, whatever the number of threads, sees
+    /// that step's data, and its report is the one of its own last step.
     #[test]
     fn every_item_once_per_step_on_any_number_of_threads() {
         for threads in [1, 2, 3] {
@@ -278,17 +305,24 @@ mod tests {
             let job = |item: &mut (usize, u64), index: usize, step: &u64| {
                 assert_eq!(item.0, index);
                 item.1 += *step;
+                (index, item.1)
             };
-            let total = Crew::run(items, 0u64, threads, &job, |crew| {
+            let before = (0..100).map(|i| (i, 0)).collect();
+            let (total, reports) = Crew::run(items, before, 0u64, threads, &job, |crew| {
+                let mut first = Vec::new();
+                crew.each_report(|&r| first.push(r));
+                assert!(first.iter().enumerate().all(|(i, &r)| r == (i, 0)));
                 for k in 1..=500u64 {
                     *crew.step_mut() = k;
                     crew.step();
                 }
-                let mut sums = Vec::new();
+                let (mut sums, mut reports) = (Vec::new(), Vec::new());
                 crew.each(|i, item| sums.push((i, item.1)));
-                sums
+                crew.each_report(|&r| reports.push(r));
+                (sums, reports)
             });
             assert_eq!(total.len(), 100);
+            assert_eq!(reports, total, "{threads} threads");
             for (i, (index, sum)) in total.iter().enumerate() {
                 assert_eq!((*index, *sum), (i, 500 * 501 / 2), "{threads} threads");
             }
