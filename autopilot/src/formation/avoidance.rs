@@ -57,10 +57,22 @@ pub struct SpatialGrid {
 
 fn cell_of(p: &Vector3<f64>, cell: f64) -> [i64; 3] {
     [
-        (p.x / cell).floor() as i64,
-        (p.y / cell).floor() as i64,
-        (p.z / cell).floor() as i64,
+        floor_index(p.x / cell),
+        floor_index(p.y / cell),
+        floor_index(p.z / cell),
     ]
+}
+
+/// `x.floor() as i64`, without the call into libm that `floor` is on the x86-64 baseline
+/// (no SSE4.1 rounding instruction): truncate, then step down for negative fractions. The
+/// same value for every `x`, NaN and infinities included (the cast saturates either way).
+fn floor_index(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
 }
 
 /// Bits per axis of a key.
@@ -219,6 +231,34 @@ impl Avoidance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_index_is_floor_for_every_kind_of_number() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            -1e-300,
+            f64::MIN_POSITIVE,
+            2f64.powi(52) + 0.5,
+            -(2f64.powi(52) + 0.5),
+            2f64.powi(53),
+            2f64.powi(63),
+            -(2f64.powi(63)),
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        xs.extend((0..20_000).map(|i| (i as f64 * 0.618_033_988_7).sin() * 10f64.powi(i % 19 - 6)));
+        for x in xs {
+            assert_eq!(floor_index(x), x.floor() as i64, "{x:e}");
+        }
+    }
 
     #[test]
     fn the_grid_finds_exactly_the_neighbours_brute_force_finds() {
