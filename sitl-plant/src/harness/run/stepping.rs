@@ -45,14 +45,31 @@ pub(super) struct Crew<'j, T, S, O> {
     /// Per group of chunks (one group per thread): step number (high 32 bits) and next
     /// unclaimed chunk of the group (low 32 bits), one word so a thread still looking at an
     /// earlier step can never claim a chunk of this one.
-    claims: Vec<AtomicU64>,
+    claims: Vec<Line<AtomicU64>>,
     /// Chunks per group.
     group_len: usize,
-    done: AtomicUsize,
+    /// The step under way, set once the claims are: what idle workers watch.
+    number: Line<AtomicU64>,
+    /// Chunks flown this step (each thread adds its count when it has no more to claim).
+    done: Line<AtomicUsize>,
     sleep: (Mutex<()>, Condvar),
     sleepers: AtomicUsize,
     stop: AtomicBool,
     panicked: AtomicBool,
+}
+
+/// A value alone in its cache line (and the next, which x86 prefetches in pairs), so the
+/// threads writing one of the crew's counters do not take the line of another from each
+/// other: the claim counters of the two groups shared a line, which then moved between
+/// the cores at every claim.
+#[repr(align(128))]
+struct Line<X>(X);
+
+impl<X> std::ops::Deref for Line<X> {
+    type Target = X;
+    fn deref(&self) -> &X {
+        &self.0
+    }
 }
 
 /// The work of one item: item, its index, the step's data; returns the item's report.
@@ -103,9 +120,10 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
             chunks,
             chunk_len,
             step: RwLock::new(step),
-            claims: (0..threads).map(|_| AtomicU64::new(0)).collect(),
+            claims: (0..threads).map(|_| Line(AtomicU64::new(0))).collect(),
             group_len,
-            done: AtomicUsize::new(0),
+            number: Line(AtomicU64::new(0)),
+            done: Line(AtomicUsize::new(0)),
             sleep: (Mutex::new(()), Condvar::new()),
             sleepers: AtomicUsize::new(0),
             stop: AtomicBool::new(false),
@@ -176,11 +194,12 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
     /// If a worker panicked in the job.
     pub(super) fn step_with(&self, first: impl FnOnce()) {
         self.done.store(0, Ordering::Relaxed);
-        let number = (self.claims[0].load(Ordering::Relaxed) >> 32) + 1;
-        // Group 0 last: a worker that sees the new step there sees it in every group.
-        for claim in self.claims.iter().rev() {
+        let number = self.number.load(Ordering::Relaxed) + 1;
+        for claim in &self.claims {
             claim.store(number << 32, Ordering::SeqCst);
         }
+        // After the claims: a worker that sees the new step sees it in every group.
+        self.number.store(number, Ordering::SeqCst);
         if self.sleepers.load(Ordering::SeqCst) > 0 {
             let _g = lock(&self.sleep.0);
             self.sleep.1.notify_all();
@@ -203,9 +222,13 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
     }
 
     /// Claims and flies chunks of step `number` until none is left, thread `me`'s own
-    /// group first.
+    /// group first. The step's data is locked for reading once, and the chunks flown are
+    /// counted once at the end: per chunk, only the claim and the chunk's own lock are
+    /// atomic operations (each shared one moved a cache line between the cores).
     fn fly(&self, number: u64, me: usize) {
         let groups = self.claims.len();
+        let step = self.step_ref();
+        let mut flown = 0;
         for g in (0..groups).map(|k| (me + k) % groups) {
             let claim = &self.claims[g];
             loop {
@@ -221,16 +244,19 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
                 {
                     continue;
                 }
-                {
-                    let step = self.step_ref();
-                    let mut guard = lock(&self.chunks[chunk]);
-                    let Chunk { items, reports } = &mut *guard;
-                    for (k, (item, report)) in items.iter_mut().zip(reports).enumerate() {
-                        *report = (self.job)(item, chunk * self.chunk_len + k, &step);
-                    }
+                let mut guard = lock(&self.chunks[chunk]);
+                let Chunk { items, reports } = &mut *guard;
+                for (k, (item, report)) in items.iter_mut().zip(reports).enumerate() {
+                    *report = (self.job)(item, chunk * self.chunk_len + k, &step);
                 }
-                self.done.fetch_add(1, Ordering::Release);
+                flown += 1;
             }
+        }
+        // Unlocked before the count: the stepping thread, seeing every chunk done, takes
+        // the step's data for writing at once.
+        drop(step);
+        if flown > 0 {
+            self.done.fetch_add(flown, Ordering::Release);
         }
     }
 
@@ -244,7 +270,7 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
                 if self.stop.load(Ordering::Acquire) {
                     return;
                 }
-                let number = self.claims[0].load(Ordering::Acquire) >> 32;
+                let number = self.number.load(Ordering::Acquire);
                 if number != seen {
                     break number;
                 }
@@ -256,8 +282,7 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
                 let g = lock(&self.sleep.0);
                 self.sleepers.fetch_add(1, Ordering::SeqCst);
                 // Checked again under the lock the stepping thread notifies under.
-                if self.claims[0].load(Ordering::SeqCst) >> 32 == seen
-                    && !self.stop.load(Ordering::Acquire)
+                if self.number.load(Ordering::SeqCst) == seen && !self.stop.load(Ordering::Acquire)
                 {
                     drop(self.sleep.1.wait(g).unwrap_or_else(|p| p.into_inner()));
                 }
