@@ -1,5 +1,6 @@
-//! Writing one vehicle's log row (47 numbers, shortest round-trip) to its CSV file: with
-//! every step of a large swarm logged, this is the output cost per vehicle-step.
+//! Writing one vehicle's log row (47 numbers) to its CSV file (shortest round-trip text) or
+//! its ULog file (binary records): with every step of a large swarm logged, this is the
+//! output cost per vehicle-step.
 //!
 //! `cargo bench -p sitl-plant --bench log_row`. `row_text` is the formatting alone (the
 //! writer thread's work per row); `csv_row` goes through the real `CsvLog` to `/dev/null`,
@@ -7,7 +8,7 @@
 //! faster than they can be formatted, so the logging thread waits or formats too).
 
 use divan::{Bencher, black_box};
-use sitl_plant::harness::log::{COLUMNS, CsvLog, Row, RowText};
+use sitl_plant::harness::log::{COLUMNS, CsvLog, Row, RowText, UlogFiles, ulog};
 
 fn main() {
     divan::main();
@@ -48,5 +49,35 @@ fn row_text(bencher: Bencher) {
         text.append(&mut line, black_box(&rows[k % rows.len()]));
         k += 1;
         line.len()
+    });
+}
+
+/// One row encoded as a ULog record (`ulog::append_row`), into a buffer in the cache.
+#[divan::bench]
+fn ulog_record(bencher: Bencher) {
+    let rows: Vec<Row> = (0..1000).map(flight_row).collect();
+    let mut bytes = Vec::with_capacity(1 << 12);
+    let mut k = 0;
+    bencher.bench_local(move || {
+        bytes.clear();
+        ulog::append_row(&mut bytes, black_box(&rows[k % rows.len()]));
+        k += 1;
+        bytes.len()
+    });
+}
+
+/// One row of a 300-vehicle swarm through `UlogFiles::write` to `/dev/null` (what the
+/// stepping thread pays with `--log-format ulog`, less the kernel's copy into the page
+/// cache that a real file adds).
+#[divan::bench]
+fn ulog_swarm_row(bencher: Bencher) {
+    let paths = vec![std::path::PathBuf::from("/dev/null"); 300];
+    let mut logs = UlogFiles::create(&paths).expect("/dev/null");
+    let rows: Vec<Row> = (0..1000).map(flight_row).collect();
+    let mut k = 0;
+    bencher.bench_local(move || {
+        logs.write(k % 300, black_box(&rows[k % rows.len()]))
+            .expect("writing to /dev/null");
+        k += 1;
     });
 }

@@ -1,12 +1,18 @@
-//! Per-vehicle step logs: the CSV contract of DESIGN.md §3 and an in-memory copy for figures.
+//! Per-vehicle step logs: the CSV contract of DESIGN.md §3, or PX4's ULog with the same
+//! numbers ([`UlogFiles`]), each written off the stepping thread.
 
+pub use log_set::{LogFormat, LogSet};
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
+pub use ulog_files::UlogFiles;
 pub use writer::RowText;
 use writer::{BATCH, Target, Writer};
 
+mod log_set;
+pub mod ulog;
+mod ulog_files;
 mod writer;
 
 /// Column names, in file order. The first 25 are the contract of DESIGN.md §3 (world NED);

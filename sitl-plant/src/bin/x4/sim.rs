@@ -5,7 +5,7 @@ use anyhow::Context;
 use autopilot::control::ControllerKind;
 use indicatif::{ProgressBar, ProgressStyle};
 use sitl_plant::harness::figures::{formation_figures, vehicle_figures};
-use sitl_plant::harness::log::{CsvLog, Row};
+use sitl_plant::harness::log::{LogFormat, LogSet, Row};
 use sitl_plant::harness::metrics::neighbour_pairs;
 use sitl_plant::harness::{BUILTIN, CpuClock, RowSink, RunOptions, Scenario, builtin, run};
 use std::io::IsTerminal;
@@ -74,6 +74,10 @@ pub struct SimArgs {
     /// Log every K-th step.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     log_every: u64,
+    /// Format of the per-vehicle logs: `csv` (vehicle-<i>.csv, DESIGN.md §3) or `ulog`
+    /// (vehicle-<i>.ulg, PX4's binary log: the same numbers, for every step of a swarm).
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    log_format: Format,
     /// Step the vehicles on N threads within each step (1: serial; results are bit-for-bit
     /// the same). Pays for large swarms only.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
@@ -100,6 +104,23 @@ enum Controller {
     Smdo,
     /// The PX4-style cascaded PID baseline.
     Pid,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum Format {
+    /// Text, one line per step, numbers with round-trip precision.
+    Csv,
+    /// PX4's ULog: one `vehicle_step` record per step (pyulog, PlotJuggler, Flight Review).
+    Ulog,
+}
+
+impl From<Format> for LogFormat {
+    fn from(f: Format) -> Self {
+        match f {
+            Format::Csv => LogFormat::Csv,
+            Format::Ulog => LogFormat::Ulog,
+        }
+    }
 }
 
 impl From<Controller> for ControllerKind {
@@ -133,9 +154,9 @@ impl CpuClock for RunClock {
     }
 }
 
-/// Writes CSV files, keeps a decimated copy for figures, and drives the progress bar.
+/// Writes the logs, keeps a decimated copy for figures, and drives the progress bar.
 struct OutputSink {
-    csv: Vec<CsvLog>,
+    logs: LogSet,
     trace: Vec<Vec<Row>>,
     trace_every: usize,
     seen: Vec<usize>,
@@ -144,14 +165,14 @@ struct OutputSink {
 
 impl RowSink for OutputSink {
     fn row(&mut self, vehicle: usize, row: &Row) -> std::io::Result<()> {
-        // stop between steps (vehicle 0 comes first), so every CSV ends on the same step
+        // stop between steps (vehicle 0 comes first), so every log ends on the same step
         if vehicle == 0 && STOP_SIGNAL.load(Ordering::Relaxed) != 0 {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::Interrupted,
                 "stopped by a signal",
             ));
         }
-        self.csv[vehicle].write(row)?;
+        self.logs.write(vehicle, row)?;
         if self.seen[vehicle].is_multiple_of(self.trace_every) {
             self.trace[vehicle].push(*row);
         }
@@ -234,12 +255,8 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
     });
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let n = scenario.vehicles;
-    let csv = (0..n)
-        .map(|i| {
-            let p = out.join(format!("vehicle-{i}.csv"));
-            CsvLog::create(&p).with_context(|| format!("creating {}", p.display()))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let format: LogFormat = args.log_format.into();
+    let logs = LogSet::create(&out, n, format).context("creating the logs")?;
     let steps_logged = (scenario.duration / scenario.dt / args.log_every as f64) as usize + 1;
     // Figures need about 1000 points per vehicle; large swarms keep fewer in memory.
     let trace_every = (steps_logged / 1000).max(1) * (n / 100).max(1);
@@ -253,7 +270,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
         b.set_message(format!("{} ({n} vehicles)", scenario.name));
     }
     let mut sink = OutputSink {
-        csv,
+        logs,
         trace: vec![Vec::new(); n],
         trace_every,
         seen: vec![0; n],
@@ -271,17 +288,22 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
     };
     catch_signals();
     let result = run(&scenario, &opts, &mut sink, &clock);
-    if let Some(b) = &sink.bar {
+    let OutputSink {
+        logs,
+        trace,
+        seen,
+        bar,
+        ..
+    } = sink;
+    if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    for log in sink.csv.drain(..) {
-        log.finish().context("flushing the CSV logs")?;
-    }
+    logs.finish().context("writing the logs")?;
     let signal = STOP_SIGNAL.load(Ordering::Relaxed);
     if result.is_err() && signal != 0 {
-        let rows = sink.seen.first().copied().unwrap_or(0);
+        let rows = seen.first().copied().unwrap_or(0);
         eprintln!(
-            "x4 sim: stopped by signal {signal} after {rows} logged steps; the CSVs in {} are complete and flushed (no summary or figures)",
+            "x4 sim: stopped by signal {signal} after {rows} logged steps; the logs in {} are complete and flushed (no summary or figures)",
             out.display()
         );
         std::process::exit(128 + signal);
@@ -290,12 +312,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
     if !args.no_figures {
         let dir = out.join("figures");
         std::fs::create_dir_all(&dir)?;
-        for (i, rows) in sink
-            .trace
-            .iter()
-            .enumerate()
-            .take(if n <= 10 { n } else { 0 })
-        {
+        for (i, rows) in trace.iter().enumerate().take(if n <= 10 { n } else { 0 }) {
             let name = if i == 0 {
                 "leader".to_string()
             } else {
@@ -308,7 +325,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
             .first()
             .map(|p| p.nominal)
             .unwrap_or(0.0);
-        formation_figures(&dir, &sink.trace, &neighbour_pairs(n), spacing)
+        formation_figures(&dir, &trace, &neighbour_pairs(n), spacing)
             .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
     }
     summary.wall_time_s = wall.elapsed().as_secs_f64();
