@@ -75,7 +75,8 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     log_every: u64,
     /// Format of the per-vehicle logs: `csv` (vehicle-<i>.csv, DESIGN.md §3) or `ulog`
-    /// (vehicle-<i>.ulg, PX4's binary log: the same numbers, for every step of a swarm).
+    /// (vehicle-<i>.ulg, PX4's binary log: the same columns as floats, for every step of a
+    /// swarm).
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     log_format: Format,
     /// Step the vehicles on N threads within each step (1: serial; results are bit-for-bit

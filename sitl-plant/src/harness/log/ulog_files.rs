@@ -32,28 +32,28 @@ const CHUNK_BYTES: usize = 4 << 20;
 /// Chunks handed to the writer and not yet back.
 const IN_FLIGHT: usize = 3;
 
-/// Records of every vehicle in the order they came, and where each vehicle's are.
+/// Records of every vehicle in the order they came, and whose each is.
 struct Chunk {
     bytes: Vec<u8>,
-    /// `offsets[v]`: where vehicle `v`'s records start in `bytes`, in order.
-    offsets: Vec<Vec<usize>>,
+    /// `owners[i]`: the vehicle of the record at `bytes[i * RECORD_BYTES..]`.
+    owners: Vec<u32>,
 }
 
 impl Chunk {
-    fn new(vehicles: usize) -> Self {
+    fn new() -> Self {
         Chunk {
             bytes: Vec::with_capacity(CHUNK_BYTES + ulog::RECORD_BYTES),
-            offsets: vec![Vec::new(); vehicles],
+            owners: Vec::with_capacity(CHUNK_BYTES / ulog::RECORD_BYTES + 1),
         }
     }
 
     fn is_empty(&self) -> bool {
-        self.bytes.is_empty()
+        self.owners.is_empty()
     }
 
     fn clear(&mut self) {
         self.bytes.clear();
-        self.offsets.iter_mut().for_each(Vec::clear);
+        self.owners.clear();
     }
 }
 
@@ -81,7 +81,7 @@ impl UlogFiles {
             .name("ulog-writer".into())
             .spawn(move || serve(files, chunks, give_back))?;
         Ok(UlogFiles {
-            chunk: Chunk::new(paths.len()),
+            chunk: Chunk::new(),
             vehicles: paths.len(),
             to_writer: Some(to_writer),
             recycled,
@@ -91,7 +91,10 @@ impl UlogFiles {
 
     /// Appends `row` to vehicle `vehicle`'s log.
     pub fn write(&mut self, vehicle: usize, row: &Row) -> io::Result<()> {
-        let Some(offsets) = self.chunk.offsets.get_mut(vehicle) else {
+        let Some(owner) = u32::try_from(vehicle)
+            .ok()
+            .filter(|_| vehicle < self.vehicles)
+        else {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
                 format!(
@@ -100,7 +103,7 @@ impl UlogFiles {
                 ),
             ));
         };
-        offsets.push(self.chunk.bytes.len());
+        self.chunk.owners.push(owner);
         ulog::append_row(&mut self.chunk.bytes, row);
         if self.chunk.bytes.len() >= CHUNK_BYTES {
             self.hand_over()?;
@@ -109,10 +112,7 @@ impl UlogFiles {
     }
 
     fn hand_over(&mut self) -> io::Result<()> {
-        let next = self
-            .recycled
-            .try_recv()
-            .unwrap_or_else(|_| Chunk::new(self.vehicles));
+        let next = self.recycled.try_recv().unwrap_or_else(|_| Chunk::new());
         let full = std::mem::replace(&mut self.chunk, next);
         let sent = self
             .to_writer
@@ -165,17 +165,16 @@ fn serve(
     for (file, path) in &mut files {
         file.write_all(&preamble).map_err(|e| named(path, e))?;
     }
-    let mut gathered = Vec::new();
+    let (mut gathered, mut ends) = (Vec::new(), vec![0usize; files.len()]);
     for mut chunk in chunks {
-        for ((file, path), offsets) in files.iter_mut().zip(&chunk.offsets) {
-            if offsets.is_empty() {
-                continue;
+        gather(&chunk, &mut gathered, &mut ends);
+        let mut start = 0;
+        for ((file, path), &end) in files.iter_mut().zip(&ends) {
+            if end > start {
+                file.write_all(&gathered[start..end])
+                    .map_err(|e| named(path, e))?;
             }
-            gathered.clear();
-            for &o in offsets {
-                gathered.extend_from_slice(&chunk.bytes[o..o + ulog::RECORD_BYTES]);
-            }
-            file.write_all(&gathered).map_err(|e| named(path, e))?;
+            start = end;
         }
         chunk.clear();
         let _ = give_back.try_send(chunk);
@@ -184,6 +183,26 @@ fn serve(
         file.flush().map_err(|e| named(path, e))?;
     }
     Ok(())
+}
+
+/// Sorts `chunk`'s records by vehicle, keeping each vehicle's in order (a counting sort):
+/// vehicle `v`'s records are then `gathered[ends[v - 1]..ends[v]]` (from 0 for the first).
+fn gather(chunk: &Chunk, gathered: &mut Vec<u8>, ends: &mut [usize]) {
+    const R: usize = ulog::RECORD_BYTES;
+    ends.fill(0);
+    for &v in &chunk.owners {
+        ends[v as usize] += R;
+    }
+    let mut next = 0;
+    for end in ends.iter_mut() {
+        (next, *end) = (next + *end, next); // *end: where vehicle v's records start, for now
+    }
+    gathered.resize(chunk.bytes.len(), 0);
+    for (record, &v) in chunk.bytes.chunks_exact(R).zip(&chunk.owners) {
+        let at = &mut ends[v as usize];
+        gathered[*at..*at + R].copy_from_slice(record);
+        *at += R; // after the last record: where vehicle v's records end
+    }
 }
 
 fn named(path: &Path, e: io::Error) -> io::Error {
