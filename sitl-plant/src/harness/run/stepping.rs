@@ -99,11 +99,14 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
     ) -> R {
         assert_eq!(items.len(), reports.len(), "one report per item");
         let threads = threads.max(1);
-        // Several chunks per thread, so a thread that falls behind leaves work to the others.
+        // Many small chunks per thread, so a thread that falls behind leaves work to the
+        // others, and the step ends at most a few vehicles after the first thread runs out
+        // of chunks: with 16 chunks of 19 (N = 300) the other thread was still flying half
+        // a chunk on average, ≈ 12 µs of an ≈ 220 µs step.
         let chunk_len = if threads == 1 {
             items.len().max(1)
         } else {
-            items.len().div_ceil(threads * 8).max(8)
+            items.len().div_ceil(threads * 32).max(4)
         };
         let group_len = items.len().div_ceil(chunk_len).div_ceil(threads).max(1);
         let mut chunks = Vec::new();
