@@ -42,9 +42,10 @@ pub(super) struct Crew<'j, T, S, O> {
     chunks: Vec<Mutex<Chunk<T, O>>>,
     chunk_len: usize,
     step: RwLock<S>,
-    /// Per group of chunks (one group per thread): step number (high 32 bits) and next
-    /// unclaimed chunk of the group (low 32 bits), one word so a thread still looking at an
-    /// earlier step can never claim a chunk of this one.
+    /// Per group of chunks (one group per thread), one word ([`Claim`]): the step, the
+    /// chunks its owner has claimed from the front and those other threads have claimed
+    /// from the back, so a thread still looking at an earlier step can never claim a chunk
+    /// of this one.
     claims: Vec<Line<AtomicU64>>,
     /// Chunks per group.
     group_len: usize,
@@ -69,6 +70,49 @@ impl<X> std::ops::Deref for Line<X> {
     type Target = X;
     fn deref(&self) -> &X {
         &self.0
+    }
+}
+
+/// A group's claim word: the step's tag (its number, modulo 2²⁴) in the top 24 bits, then
+/// the chunks claimed from the front (by the group's owner, in order) and from the back (by
+/// the others, from the last one down), 20 bits each.
+///
+/// A thread that runs out of its own chunks takes the other group's last ones, which its
+/// owner would reach last: from step to step the same few chunks are taken, so their
+/// vehicles' state stays in the taker's cache. Taken from the front, the next unclaimed
+/// chunk, they were flown by the owner one step and by the other thread the next, and
+/// their state (≈ 2.5 kB per vehicle) moved between the cores twice a step.
+struct Claim;
+
+impl Claim {
+    const SIDE_BITS: u32 = 20;
+    const SIDE: u64 = (1 << Self::SIDE_BITS) - 1;
+    const TAG_SHIFT: u32 = 2 * Self::SIDE_BITS;
+    /// Most chunks a crew makes (the claim's sides count up to this).
+    const MAX_CHUNKS: usize = Self::SIDE as usize;
+
+    /// The word at the start of step `number`: nothing claimed.
+    fn start(number: u64) -> u64 {
+        Self::tag(number) << Self::TAG_SHIFT
+    }
+
+    fn tag(number: u64) -> u64 {
+        number & ((1 << (64 - Self::TAG_SHIFT)) - 1)
+    }
+
+    /// From word `v` of group `start..end` in step `number`: the next word and the chunk it
+    /// claims, from the front if `owner`, else from the back; none if the word is of
+    /// another step or every chunk is claimed.
+    fn next(v: u64, number: u64, start: usize, end: usize, owner: bool) -> Option<(u64, usize)> {
+        let (front, back) = ((v >> Self::SIDE_BITS) & Self::SIDE, v & Self::SIDE);
+        if v >> Self::TAG_SHIFT != Self::tag(number) || (front + back) as usize >= end - start {
+            return None;
+        }
+        Some(if owner {
+            (v + (1 << Self::SIDE_BITS), start + front as usize)
+        } else {
+            (v + 1, end - 1 - back as usize)
+        })
     }
 }
 
@@ -107,7 +151,8 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
             items.len().max(1)
         } else {
             items.len().div_ceil(threads * 32).max(4)
-        };
+        }
+        .max(items.len().div_ceil(Claim::MAX_CHUNKS));
         let group_len = items.len().div_ceil(chunk_len).div_ceil(threads).max(1);
         let mut chunks = Vec::new();
         let mut items = items.into_iter().peekable();
@@ -199,7 +244,7 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
         self.done.store(0, Ordering::Relaxed);
         let number = self.number.load(Ordering::Relaxed) + 1;
         for claim in &self.claims {
-            claim.store(number << 32, Ordering::SeqCst);
+            claim.store(Claim::start(number), Ordering::SeqCst);
         }
         // After the claims: a worker that sees the new step sees it in every group.
         self.number.store(number, Ordering::SeqCst);
@@ -234,15 +279,15 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
         let mut flown = 0;
         for g in (0..groups).map(|k| (me + k) % groups) {
             let claim = &self.claims[g];
+            let start = (g * self.group_len).min(self.chunks.len());
+            let end = ((g + 1) * self.group_len).min(self.chunks.len());
             loop {
                 let v = claim.load(Ordering::Acquire);
-                let chunk = g * self.group_len + (v & u64::from(u32::MAX)) as usize;
-                let end = ((g + 1) * self.group_len).min(self.chunks.len());
-                if v >> 32 != number || chunk >= end {
+                let Some((next, chunk)) = Claim::next(v, number, start, end, g == me) else {
                     break;
-                }
+                };
                 if claim
-                    .compare_exchange_weak(v, v + 1, Ordering::AcqRel, Ordering::Acquire)
+                    .compare_exchange_weak(v, next, Ordering::AcqRel, Ordering::Acquire)
                     .is_err()
                 {
                     continue;
@@ -323,6 +368,32 @@ impl<T, S, O> Drop for PanicFlag<'_, '_, T, S, O> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The owner's claims from the front and the others' from the back meet without
+    /// overlap: every chunk of the group once, and nothing from a word of another step.
+    #[test]
+    fn front_and_back_claims_take_every_chunk_once() {
+        let (start, end, number) = (8, 15, (1 << 24) + 3);
+        let mut v = Claim::start(number);
+        let mut taken = Vec::new();
+        for k in 0.. {
+            let Some((next, chunk)) = Claim::next(v, number, start, end, k % 3 == 0) else {
+                break;
+            };
+            taken.push(chunk);
+            v = next;
+        }
+        taken.sort_unstable();
+        assert_eq!(taken, (start..end).collect::<Vec<_>>());
+        assert_eq!(
+            Claim::next(Claim::start(number), number + 1, start, end, true),
+            None
+        );
+        assert_eq!(
+            Claim::next(Claim::start(number), number, start, end, false),
+            Some((Claim::start(number) + 1, end - 1))
+        );
+    }
 
     /// Every item is worked on exactly once per step, whatever the number of threads, sees
     /// that step's data, and its report is the one of its own last step.
