@@ -291,7 +291,7 @@ fn fly(
     let mut layout_version = usize::MAX;
     let mut scratch = Vec::<Reference>::with_capacity(n);
     let mut samples = Vec::with_capacity(n);
-    // The time of the step whose `samples` the metrics have yet to observe.
+    // The time of the step whose samples the metrics have yet to observe.
     let mut observed = None;
     let every = opts.log_every.max(1) as u64;
     let (start, start_wall, mut output) = (clock.now(), clock.wall(), Duration::ZERO);
@@ -313,9 +313,12 @@ fn fly(
             s.next = (k < steps).then(|| TimeUs((k + 1) * dt_us.0));
         }
         // The metrics of the step before are taken while the other threads fly this one:
-        // they read only that step's samples, in the same order as ever.
+        // they read only that step's samples, in the same order as ever (gathered here
+        // too: the crew writes this step's beside them).
         crew.step_with(|| {
             if let Some(before) = observed.take() {
+                samples.clear();
+                crew.each_report_before(|r| samples.push(r.sample));
                 metrics.observe(before, &samples);
             }
         });
@@ -325,8 +328,6 @@ fn fly(
             output += clock.now() - before;
             output_wall += clock.wall() - before_wall;
         }
-        samples.clear();
-        crew.each_report(|r| samples.push(r.sample));
         if source.layout_version() != layout_version {
             layout_version = source.layout_version();
             metrics.set_pairs(t, source.neighbour_pairs().into_iter());
@@ -337,6 +338,8 @@ fn fly(
         }
     }
     if let Some(last) = observed {
+        samples.clear();
+        crew.each_report(|r| samples.push(r.sample));
         metrics.observe(last, &samples);
     }
     let total = clock.now() - start;

@@ -39,7 +39,7 @@ const WORKER_SPINS: u32 = 20_000;
 /// What a crew's threads share: the items in chunks, the step's data, the claim counter.
 pub(super) struct Crew<'j, T, S, O> {
     job: Job<'j, T, S, O>,
-    chunks: Vec<Mutex<Chunk<T, O>>>,
+    chunks: Vec<Chunk<T, O>>,
     chunk_len: usize,
     step: RwLock<S>,
     /// Per group of chunks (one group per thread), one word ([`Claim`]): the step, the
@@ -119,10 +119,13 @@ impl Claim {
 /// The work of one item: item, its index, the step's data; returns the item's report.
 pub(super) type Job<'a, T, S, O> = &'a (dyn Fn(&mut T, usize, &S) -> O + Sync);
 
-/// Some consecutive items and their last reports, `reports[k]` being `items[k]`'s.
+/// Some consecutive items and their reports, `reports[p][k]` being `items[k]`'s of the
+/// last step of parity `p`: while the crew flies a step and writes its reports, the
+/// stepping thread can read the step before's under their own lock
+/// ([`Crew::each_report_before`]).
 struct Chunk<T, O> {
-    items: Vec<T>,
-    reports: Vec<O>,
+    items: Mutex<Vec<T>>,
+    reports: [Mutex<Vec<O>>; 2],
 }
 
 fn lock<X>(m: &Mutex<X>) -> MutexGuard<'_, X> {
@@ -158,10 +161,12 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
         let mut items = items.into_iter().peekable();
         let mut reports = reports.into_iter();
         while items.peek().is_some() {
-            chunks.push(Mutex::new(Chunk {
-                items: items.by_ref().take(chunk_len).collect(),
-                reports: reports.by_ref().take(chunk_len).collect(),
-            }));
+            let first: Vec<O> = reports.by_ref().take(chunk_len).collect();
+            chunks.push(Chunk {
+                items: Mutex::new(items.by_ref().take(chunk_len).collect()),
+                // Step 0 (before the first) is even; the first step's go to the odd side.
+                reports: [Mutex::new(first), Mutex::new(Vec::new())],
+            });
         }
         let crew = Crew {
             job,
@@ -210,7 +215,7 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
         mut f: impl FnMut(usize, &mut T) -> Result<(), E>,
     ) -> Result<(), E> {
         for (c, chunk) in self.chunks.iter().enumerate() {
-            for (k, item) in lock(chunk).items.iter_mut().enumerate() {
+            for (k, item) in lock(&chunk.items).iter_mut().enumerate() {
                 f(c * self.chunk_len + k, item)?;
             }
         }
@@ -218,9 +223,21 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
     }
 
     /// Calls `f` on every item's last report in order (between steps).
-    pub(super) fn each_report(&self, mut f: impl FnMut(&O)) {
+    pub(super) fn each_report(&self, f: impl FnMut(&O)) {
+        self.reports_of(self.number.load(Ordering::Relaxed), f);
+    }
+
+    /// Calls `f` on every item's report of the step before the last one started, in order:
+    /// during a step (in [`Crew::step_with`]'s `first`), the step before's.
+    pub(super) fn each_report_before(&self, f: impl FnMut(&O)) {
+        let number = self.number.load(Ordering::Relaxed);
+        self.reports_of(number.saturating_sub(1), f);
+    }
+
+    fn reports_of(&self, number: u64, mut f: impl FnMut(&O)) {
+        let side = (number % 2) as usize;
         for chunk in &self.chunks {
-            lock(chunk).reports.iter().for_each(&mut f);
+            lock(&chunk.reports[side]).iter().for_each(&mut f);
         }
     }
 
@@ -292,10 +309,13 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
                 {
                     continue;
                 }
-                let mut guard = lock(&self.chunks[chunk]);
-                let Chunk { items, reports } = &mut *guard;
-                for (k, (item, report)) in items.iter_mut().zip(reports).enumerate() {
-                    *report = (self.job)(item, chunk * self.chunk_len + k, &step);
+                let chunk_no = chunk;
+                let chunk = &self.chunks[chunk_no];
+                let mut items = lock(&chunk.items);
+                let mut reports = lock(&chunk.reports[(number % 2) as usize]);
+                reports.clear();
+                for (k, item) in items.iter_mut().enumerate() {
+                    reports.push((self.job)(item, chunk_no * self.chunk_len + k, &step));
                 }
                 flown += 1;
             }
