@@ -77,6 +77,7 @@ impl Agent {
                 &mut self.row,
                 &StepView {
                     t: time.as_secs_f64(),
+                    tilt: self.sample.tilt,
                     step: &step,
                     setpoint: &setpoint,
                 },
@@ -93,11 +94,22 @@ impl Agent {
 /// applied during it.
 struct StepView<'a> {
     t: f64,
+    /// The tilt at the step's start, rad (the metric sample's: `acos` once per step).
+    tilt: f64,
     step: &'a StepOutcome,
     setpoint: &'a Setpoint,
 }
 
 fn fill_row(row: &mut Row, v: &StepView, d: &ControllerDiagnostics) {
+    // Column positions, worked out by the compiler (`col` is a `const fn`).
+    const TAU_C: usize = col("tau_c1");
+    const X_R: usize = col("x_r");
+    const S_X: usize = col("s_x");
+    const VHAT_X: usize = col("vhat_x");
+    const ETA: usize = col("eta1");
+    const WIND: usize = col("wind_n");
+    const TILT: usize = col("tilt_deg");
+    const ON_GROUND: usize = col("on_ground");
     let s = &v.step.state;
     let q = s.attitude.quaternion();
     row[0] = v.t;
@@ -108,12 +120,12 @@ fn fill_row(row: &mut Row, v: &StepView, d: &ControllerDiagnostics) {
     row[14..18].copy_from_slice(&s.rotor_speed);
     row[18..22].copy_from_slice(&v.step.applied);
     row[22..25].copy_from_slice(v.setpoint.position.as_slice());
-    row[col("tau_c1")..col("tau_c1") + 4].copy_from_slice(&d.torque_command);
-    row[col("x_r")..col("x_r") + 3].copy_from_slice(d.reference.position.as_slice());
-    row[col("s_x")..col("s_x") + 3].copy_from_slice(d.translation.s.as_slice());
-    row[col("vhat_x")..col("vhat_x") + 3].copy_from_slice(d.translation.v_hat.as_slice());
-    row[col("eta1")..col("eta1") + 4].copy_from_slice(&d.rotor_effectiveness);
-    row[col("wind_n")..col("wind_n") + 3].copy_from_slice(v.step.wind.as_slice());
-    row[col("tilt_deg")] = s.tilt().to_degrees();
-    row[col("on_ground")] = if v.step.grounded { 1.0 } else { 0.0 };
+    row[TAU_C..TAU_C + 4].copy_from_slice(&d.torque_command);
+    row[X_R..X_R + 3].copy_from_slice(d.reference.position.as_slice());
+    row[S_X..S_X + 3].copy_from_slice(d.translation.s.as_slice());
+    row[VHAT_X..VHAT_X + 3].copy_from_slice(d.translation.v_hat.as_slice());
+    row[ETA..ETA + 4].copy_from_slice(&d.rotor_effectiveness);
+    row[WIND..WIND + 3].copy_from_slice(v.step.wind.as_slice());
+    row[TILT] = v.tilt.to_degrees();
+    row[ON_GROUND] = if v.step.grounded { 1.0 } else { 0.0 };
 }
