@@ -1,7 +1,9 @@
 """`x4 sim --log-format ulog`: PX4's log format, read back with PX4's own reader (pyulog)."""
 
 import json
+import signal
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -75,3 +77,37 @@ def test_the_readme_ulog_example_works_as_written(x4_bin, tmp_path):
                          timeout=60)
     assert out.returncode == 0, out.stderr
     assert "steps, last at t = " in out.stdout and "altitude" in out.stdout, out.stdout
+
+
+def test_sigint_leaves_every_ulog_whole_and_on_the_same_step(x4_bin, tmp_path):
+    # an hour-long two-vehicle hover, stopped by Ctrl-C once its logs are growing
+    scenario = tmp_path / "long.toml"
+    scenario.write_text('name = "long-hover"\nduration = 3600.0\nvehicles = 2\n[commands]\n'
+                        'kind = "formation"\npath = { kind = "hover", origin = [0.0, 0.0, 0.0], '
+                        'altitude = 2.0, climb_time = 2.0 }\n')
+    out = tmp_path / "out"
+    proc = subprocess.Popen([str(x4_bin), "sim", str(scenario), "--out", str(out), "--no-figures",
+                             "--log-format", "ulog"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        log0 = out / "vehicle-0.ulg"
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not (log0.exists() and log0.stat().st_size > 2_000_000):
+            time.sleep(0.05)
+        assert proc.poll() is None, "the hour-long run ended by itself"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert "complete and flushed" in err, err
+    stamps = [ULog(str(out / f"vehicle-{i}.ulg")).get_dataset("vehicle_step").data["timestamp"] for i in (0, 1)]
+    # every record whole and in order, 1 ms apart, both vehicles ending on the same step
+    for t in stamps:
+        assert len(t) > 10_000 and t[0] == 0
+        assert set(np.diff(t)) == {1000}
+    assert len(stamps[0]) == len(stamps[1])
+    # no partial record at the end: what is not records is the same definitions in both files
+    heads = [(out / f"vehicle-{i}.ulg").stat().st_size - 197 * len(stamps[i]) for i in (0, 1)]
+    assert heads[0] == heads[1] and 0 < heads[0] < 4096, heads
