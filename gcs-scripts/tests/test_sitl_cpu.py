@@ -10,13 +10,13 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from x4sitl import sitl  # noqa: E402
 
-CPU = re.compile(r"CPU physics (\d+) %, process (\d+) % of one core$")
+CPU = re.compile(r"CPU physics (\d+\.\d) %, process (\d+\.\d) % of one core$")
 
 
 def _cpu(line: str):
     m = CPU.search(line)
     assert m, f"no CPU figure in: {line!r}"
-    return int(m[1]), int(m[2])
+    return float(m[1]), float(m[2])
 
 
 def test_sitl_prints_the_cpu_use_of_its_physics_thread_and_of_the_whole_process():
@@ -36,4 +36,4 @@ def test_sitl_prints_the_cpu_use_of_its_physics_thread_and_of_the_whole_process(
         # process (physics, link runtime, formation leader) uses at least that, and no
         # process can use more than every core.
         assert 0 < physics <= 100, line
-        assert physics <= process + 1 <= 100 * cores + 1, line
+        assert physics <= process + 0.1 <= 100 * cores + 0.1, line

@@ -18,11 +18,12 @@ pub struct CpuUse {
 }
 
 impl CpuUse {
-    /// "CPU physics 42 %, process 57 % of one core", or why there is no figure.
+    /// "CPU physics 4.2 %, process 5.7 % of one core", or why there is no figure (one
+    /// decimal: a small swarm's physics takes a few per cent).
     pub fn describe(use_: Option<Self>) -> String {
         match use_ {
             Some(c) => format!(
-                "CPU physics {:.0} %, process {:.0} % of one core",
+                "CPU physics {:.1} %, process {:.1} % of one core",
                 c.thread, c.process
             ),
             None => "CPU use unavailable (no CPU clock)".to_string(),
