@@ -143,17 +143,18 @@ pub struct Summary {
     /// several.
     pub cpu_time_s: f64,
     /// CPU time of the whole process over the whole command, user + system, every thread
-    /// (the stepping thread, the crew's workers, the CSV writer, start-up, figures), s: what
+    /// (the stepping thread, the crew's workers, the log writer, start-up, figures), s: what
     /// `getrusage(RUSAGE_SELF)` gives as `ru_utime + ru_stime`, read through
     /// `CLOCK_PROCESS_CPUTIME_ID`. Never less than `cpu_time_s` + `output_cpu_time_s`; the
     /// difference is what the simulation's figures leave out (mostly the writer thread's
-    /// formatting when every step is logged). Filled in by the caller at the end, like
+    /// formatting and writing when every step is logged). Filled in by the caller at the end, like
     /// `wall_time_s` (0 if it does not).
     pub process_cpu_time_s: f64,
     /// CPU time the stepping thread spent handing rows to the output, s. With `x4 sim`'s
     /// CSV logs that is a copy of each row, plus formatting whatever the writer thread
-    /// could not keep up with; the writer thread's own time is in neither figure (the
-    /// whole command's `wall_time_s` and `process_cpu_time_s` show it).
+    /// could not keep up with; with its ULog logs, encoding each record into the writer's
+    /// chunk. The writer thread's own time is in neither figure (the whole command's
+    /// `wall_time_s` and `process_cpu_time_s` show it).
     pub output_cpu_time_s: f64,
     /// Simulated vehicle-seconds per CPU-second of simulation.
     pub vehicle_seconds_per_cpu_second: f64,
