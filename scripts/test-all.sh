@@ -11,6 +11,9 @@ cargo test --workspace
 
 # The end-to-end suite drives the release binary, as a user would.
 cargo build --release -p sitl-plant --bin x4
+# Its SITL tests fly at real time: let the kernel write the builds' gigabytes out first, so
+# its writeback does not compete with them for the two cores.
+sync
 venv=gcs-scripts/.venv
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
