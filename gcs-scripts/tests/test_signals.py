@@ -20,17 +20,18 @@ LONG = ('name = "long-hover"\nduration = 3600.0\nvehicles = 2\n'
         'path = { kind = "hover", origin = [0.0, 0.0, 0.0], altitude = 2.0, climb_time = 2.0 }\n')
 
 
-@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_ends_x4_sim_with_complete_csvs(x4_bin, tmp_path, sig, code):
+def stop_a_long_sim(x4_bin, tmp_path, sig, log, size, *args):
+    """Starts LONG (an hour of flight) writing into tmp_path/out, sends `sig` once the log
+    `log` has grown past `size` bytes, and returns the exit code, stderr and output folder."""
     scenario = tmp_path / "long.toml"
     scenario.write_text(LONG)
     out = tmp_path / "out"
-    proc = subprocess.Popen([str(x4_bin), "sim", str(scenario), "--out", str(out), "--no-figures"],
+    proc = subprocess.Popen([str(x4_bin), "sim", str(scenario), "--out", str(out), "--no-figures", *args],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        csv0 = out / "vehicle-0.csv"
+        first = out / log
         deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and not (csv0.exists() and csv0.stat().st_size > 1_000_000):
+        while time.monotonic() < deadline and not (first.exists() and first.stat().st_size > size):
             time.sleep(0.05)
         assert proc.poll() is None, "the hour-long run ended by itself"
         proc.send_signal(sig)
@@ -39,7 +40,13 @@ def test_a_signal_ends_x4_sim_with_complete_csvs(x4_bin, tmp_path, sig, code):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == code, err
+    return proc.returncode, err, out
+
+
+@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_ends_x4_sim_with_complete_csvs(x4_bin, tmp_path, sig, code):
+    returncode, err, out = stop_a_long_sim(x4_bin, tmp_path, sig, "vehicle-0.csv", 1_000_000)
+    assert returncode == code, err
     assert "complete and flushed" in err, err
     lengths = []
     for i in (0, 1):

@@ -1,13 +1,18 @@
 """`x4 sim --log-format ulog`: PX4's log format, read back with PX4's own reader (pyulog)."""
 
 import json
+import pathlib
 import signal
 import subprocess
-import time
+import sys
 
 import numpy as np
 import pytest
 from pyulog import ULog
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+
+from test_signals import stop_a_long_sim  # noqa: E402
 
 
 def sim(x4_bin, *args, check=True):
@@ -61,9 +66,7 @@ def test_an_unknown_log_format_is_a_clear_usage_error(x4_bin, tmp_path, bad):
 
 
 def test_the_readme_ulog_example_works_as_written(x4_bin, tmp_path):
-    import pathlib
     import re
-    import sys
 
     readme = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
     m = re.search(r"<!-- example: ulog -->\s*```python\n(.*?)```", readme, re.S)
@@ -81,26 +84,9 @@ def test_the_readme_ulog_example_works_as_written(x4_bin, tmp_path):
 
 def test_sigint_leaves_every_ulog_whole_and_on_the_same_step(x4_bin, tmp_path):
     # an hour-long two-vehicle hover, stopped by Ctrl-C once its logs are growing
-    scenario = tmp_path / "long.toml"
-    scenario.write_text('name = "long-hover"\nduration = 3600.0\nvehicles = 2\n[commands]\n'
-                        'kind = "formation"\npath = { kind = "hover", origin = [0.0, 0.0, 0.0], '
-                        'altitude = 2.0, climb_time = 2.0 }\n')
-    out = tmp_path / "out"
-    proc = subprocess.Popen([str(x4_bin), "sim", str(scenario), "--out", str(out), "--no-figures",
-                             "--log-format", "ulog"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        log0 = out / "vehicle-0.ulg"
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and not (log0.exists() and log0.stat().st_size > 2_000_000):
-            time.sleep(0.05)
-        assert proc.poll() is None, "the hour-long run ended by itself"
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=20)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == 130, err
+    returncode, err, out = stop_a_long_sim(x4_bin, tmp_path, signal.SIGINT, "vehicle-0.ulg", 2_000_000,
+                                           "--log-format", "ulog")
+    assert returncode == 130, err
     assert "complete and flushed" in err, err
     stamps = [ULog(str(out / f"vehicle-{i}.ulg")).get_dataset("vehicle_step").data["timestamp"] for i in (0, 1)]
     # every record whole and in order, 1 ms apart, both vehicles ending on the same step
