@@ -15,11 +15,39 @@ pub struct OffboardState {
     yaw: Option<f64>,
     /// Time since the last setpoint arrived, s (advanced by [`OffboardState::command`]).
     age: f64,
+    /// Jerk between the last two trajectory samples and how long it may be carried for.
+    jerk: JerkEstimate,
+}
+
+/// The jerk a stream of full trajectory samples implies: the change of acceleration
+/// between the last two samples over the time between their arrivals. MAVLink's
+/// SET_POSITION_TARGET_LOCAL_NED has no jerk field, and an acceleration held between
+/// samples is a staircase whose steps, differentiated at the control rate, are jerk
+/// spikes in the attitude reference's rate feed-forward (at 100 Hz they cost a
+/// formation streamed over MAVLink 0.2 m of separation). Carried for at most one sample
+/// interval, so a stream that stops or steps changes the acceleration by no more than
+/// its last change.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct JerkEstimate {
+    /// m/s³.
+    jerk: Vector3<f64>,
+    /// The interval between the last two samples, s: the longest the jerk is carried.
+    horizon: f64,
 }
 
 /// Longest a full position + velocity setpoint is carried forward along its own velocity
 /// and acceleration, s (setpoints older than this are being lost anyway).
 const MAX_CARRY: f64 = 1.0;
+
+/// Samples closer than this (one control tick), s, are a burst: the jerk is kept.
+const MIN_JERK_INTERVAL: f64 = 1e-3;
+/// Samples further apart than this, s, are not a stream: no jerk is inferred.
+const MAX_JERK_INTERVAL: f64 = 0.1;
+
+/// The acceleration of a full trajectory sample (position, velocity and acceleration).
+fn trajectory_accel(sp: &OffboardSetpoint) -> Option<Vector3<f64>> {
+    sp.position.and(sp.velocity).and(sp.acceleration)
+}
 
 /// Names the first field of `sp` that is not a finite number.
 pub fn invalid_field(sp: &OffboardSetpoint) -> Option<&'static str> {
@@ -54,8 +82,32 @@ impl OffboardState {
         if let Some(y) = sp.yaw {
             self.yaw = Some(y);
         }
+        self.jerk = self.jerk_to(&sp, now);
         self.last = Some((sp, now));
         self.age = 0.0;
+    }
+
+    /// The jerk from the last sample to `sp` arriving at `now`: zero unless both are
+    /// full trajectory samples (position, velocity and acceleration); two samples within
+    /// one millisecond (one control tick) keep the estimate they found.
+    fn jerk_to(&self, sp: &OffboardSetpoint, now: TimeUs) -> JerkEstimate {
+        let Some((last, at)) = self.last else {
+            return JerkEstimate::default();
+        };
+        let (Some(a0), Some(a1)) = (trajectory_accel(&last), trajectory_accel(sp)) else {
+            return JerkEstimate::default();
+        };
+        let interval = now.0.saturating_sub(at.0) as f64 * 1e-6;
+        if interval < MIN_JERK_INTERVAL {
+            return self.jerk;
+        }
+        if interval > MAX_JERK_INTERVAL {
+            return JerkEstimate::default();
+        }
+        JerkEstimate {
+            jerk: (a1 - a0) / interval,
+            horizon: interval,
+        }
     }
 
     /// Whether a setpoint arrived within `timeout` seconds of `now`.
@@ -89,18 +141,30 @@ impl OffboardState {
     /// position reference would otherwise shape as a train of small jumps.
     pub fn command(&mut self, here: Vector3<f64>, yaw: f64, dt: f64) -> Option<Setpoint> {
         let (sp, _) = self.last?;
-        let a = sp.acceleration.unwrap_or_else(Vector3::zeros);
+        let a0 = sp.acceleration.unwrap_or_else(Vector3::zeros);
         let carry = self.age.min(MAX_CARRY);
         self.age += dt;
+        // Acceleration ramps along the jerk for one sample interval, then holds:
+        // a(c) = a0 + j·min(c, h), and velocity and position are its integrals.
+        let JerkEstimate { jerk: j, horizon } = self.jerk;
+        let ramp = carry.min(horizon);
+        let a = a0 + j * ramp;
         let v = match sp.velocity {
-            Some(v) if sp.position.is_some() => v + a * carry,
+            Some(v0) if sp.position.is_some() => {
+                v0 + a0 * carry + j * (0.5 * ramp * ramp + ramp * (carry - ramp))
+            }
             Some(v) => v,
             None if sp.position.is_some() => Vector3::zeros(),
             None => self.velocity + a * dt,
         };
         self.velocity = v;
+        let held = carry - ramp;
         let p = match (sp.position, sp.velocity) {
-            (Some(p), Some(v0)) => p + v0 * carry + 0.5 * a * carry * carry,
+            (Some(p), Some(v0)) => {
+                p + v0 * carry
+                    + 0.5 * a0 * carry * carry
+                    + j * (ramp.powi(3) / 6.0 + 0.5 * ramp * ramp * held + 0.5 * ramp * held * held)
+            }
             (Some(p), None) => p,
             (None, _) => self.position.unwrap_or(here) + v * dt,
         };
@@ -168,5 +232,128 @@ mod tests {
         // 10 ms on: 2 cm along x, ½·1·0.01² along y, velocity grown by a·t
         assert!((c.position - Vector3::new(1.02, 0.5e-4, -2.0)).norm() < 1e-12);
         assert!((c.velocity - Vector3::new(2.0, 0.01, 0.0)).norm() < 1e-12);
+    }
+
+    /// A full trajectory sample of the path p(t) = j·t³/6 (constant jerk `j`) at time `t`.
+    fn cubic(j: Vector3<f64>, t: f64) -> OffboardSetpoint {
+        OffboardSetpoint {
+            position: Some(j * t.powi(3) / 6.0),
+            velocity: Some(j * t * t / 2.0),
+            acceleration: Some(j * t),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn samples_streamed_at_100_hz_are_carried_along_their_jerk_without_steps() {
+        let j = Vector3::new(3.0, 0.0, -1.0);
+        let mut o = OffboardState::default();
+        let mut worst = (0.0_f64, 0.0_f64); // (tracking error, acceleration step at a sample)
+        let mut before: Option<Setpoint> = None;
+        for tick in 0..100_u64 {
+            if tick % 10 == 0 {
+                o.receive(cubic(j, tick as f64 * 1e-3), TimeUs(tick * 1000));
+            }
+            let c = o.command(Vector3::zeros(), 0.0, 1e-3).unwrap();
+            let exact = cubic(j, tick as f64 * 1e-3);
+            if tick >= 10 {
+                // from the second sample on the jerk is known: the command is the path
+                let e = (c.position - exact.position.unwrap()).norm()
+                    + (c.velocity - exact.velocity.unwrap()).norm()
+                    + (c.acceleration - exact.acceleration.unwrap()).norm();
+                worst.0 = worst.0.max(e);
+                if tick % 10 == 0 && tick >= 20 {
+                    let step = (c.acceleration - before.unwrap().acceleration).norm();
+                    worst.1 = worst.1.max(step);
+                }
+            }
+            before = Some(c);
+        }
+        assert!(worst.0 < 1e-12, "command off the path by {}", worst.0);
+        // one tick's worth of jerk (|j|·1 ms), not a sample interval's ten times that
+        assert!(
+            worst.1 < j.norm() * 1e-3 * 1.000_001,
+            "acceleration step {}",
+            worst.1
+        );
+    }
+
+    #[test]
+    fn the_jerk_is_carried_one_sample_interval_and_only_between_trajectory_samples() {
+        let mut o = OffboardState::default();
+        let sample = |a: f64| OffboardSetpoint {
+            position: Some(Vector3::zeros()),
+            velocity: Some(Vector3::zeros()),
+            acceleration: Some(Vector3::new(a, 0.0, 0.0)),
+            ..Default::default()
+        };
+        o.receive(sample(0.0), TimeUs(0));
+        o.receive(sample(1.0), TimeUs(20_000)); // a step of 1 m/s² over 20 ms
+        let mut a = Vec::new();
+        for _ in 0..200 {
+            a.push(
+                o.command(Vector3::zeros(), 0.0, 1e-3)
+                    .unwrap()
+                    .acceleration
+                    .x,
+            );
+        }
+        // 50 m/s³ for 20 ms, then held: the stream stopped, the ramp does not run on
+        assert!((a[10] - 1.5).abs() < 1e-12, "{}", a[10]);
+        assert!(
+            a[20..].iter().all(|&x| (x - 2.0).abs() < 1e-12),
+            "{:?}",
+            &a[18..24]
+        );
+        // a sample without an acceleration ends the ramp; so does a gap over 100 ms
+        o.receive(
+            OffboardSetpoint {
+                acceleration: None,
+                ..sample(0.0)
+            },
+            TimeUs(30_000),
+        );
+        assert_eq!(
+            o.command(Vector3::zeros(), 0.0, 0.05)
+                .unwrap()
+                .acceleration
+                .x,
+            0.0
+        );
+        assert_eq!(
+            o.command(Vector3::zeros(), 0.0, 1e-3)
+                .unwrap()
+                .acceleration
+                .x,
+            0.0
+        );
+        o.receive(sample(1.0), TimeUs(40_000));
+        o.receive(sample(3.0), TimeUs(200_000));
+        o.command(Vector3::zeros(), 0.0, 0.01);
+        assert_eq!(
+            o.command(Vector3::zeros(), 0.0, 1e-3)
+                .unwrap()
+                .acceleration
+                .x,
+            3.0
+        );
+    }
+
+    #[test]
+    fn two_samples_in_one_tick_keep_the_jerk_they_found() {
+        let j = Vector3::new(0.0, 2.0, 0.0);
+        let mut o = OffboardState::default();
+        o.receive(cubic(j, 0.0), TimeUs(0));
+        o.receive(cubic(j, 0.01), TimeUs(10_000));
+        o.receive(cubic(j, 0.01), TimeUs(10_400)); // the same sample again, 0.4 ms later
+        for _ in 0..5 {
+            o.command(Vector3::zeros(), 0.0, 1e-3);
+        }
+        let c = o.command(Vector3::zeros(), 0.0, 1e-3).unwrap();
+        assert!(
+            (c.acceleration - j * 0.015).norm() < 1e-12,
+            "{}",
+            c.acceleration
+        );
     }
 }
