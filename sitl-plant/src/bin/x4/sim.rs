@@ -77,8 +77,8 @@ pub struct SimArgs {
     /// Format of the per-vehicle logs: `csv` (vehicle-<i>.csv, DESIGN.md §3) or `ulog`
     /// (vehicle-<i>.ulg, PX4's binary log: the same columns as floats, for every step of a
     /// swarm).
-    #[arg(long, value_enum, default_value_t = Format::Csv)]
-    log_format: Format,
+    #[arg(long, value_enum, default_value_t = LogFormat::Csv)]
+    log_format: LogFormat,
     /// Step the vehicles on N threads within each step (1: serial; results are bit-for-bit
     /// the same). Pays for large swarms only.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
@@ -105,23 +105,6 @@ enum Controller {
     Smdo,
     /// The PX4-style cascaded PID baseline.
     Pid,
-}
-
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-enum Format {
-    /// Text, one line per step, numbers with round-trip precision.
-    Csv,
-    /// PX4's ULog: one `vehicle_step` record per step (pyulog, PlotJuggler, Flight Review).
-    Ulog,
-}
-
-impl From<Format> for LogFormat {
-    fn from(f: Format) -> Self {
-        match f {
-            Format::Csv => LogFormat::Csv,
-            Format::Ulog => LogFormat::Ulog,
-        }
-    }
 }
 
 impl From<Controller> for ControllerKind {
@@ -256,8 +239,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
     });
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let n = scenario.vehicles;
-    let format: LogFormat = args.log_format.into();
-    let logs = LogSet::create(&out, n, format).context("creating the logs")?;
+    let logs = LogSet::create(&out, n, args.log_format).context("creating the logs")?;
     let steps_logged = (scenario.duration / scenario.dt / args.log_every as f64) as usize + 1;
     // Figures need about 1000 points per vehicle; large swarms keep fewer in memory.
     let trace_every = (steps_logged / 1000).max(1) * (n / 100).max(1);
