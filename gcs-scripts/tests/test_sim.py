@@ -35,6 +35,7 @@ def test_hover_writes_the_csv_contract_summary_and_figures(x4_bin, tmp_path):
                 "vehicle_seconds_per_cpu_second", "per_vehicle", "separations"]:
         assert key in summary, key
     assert summary["scenario"] == "hover" and summary["controller"] == "smdo"
+    assert summary["log"] == {"format": "csv", "every": 1}
     assert summary["vehicle_seconds_per_cpu_second"] > 0
     png = (out_dir / "figures" / "vehicle-0-position.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
@@ -48,6 +49,16 @@ def test_log_every_decimates(x4_bin, tmp_path):
         lines = f.read().splitlines()
     assert len(lines) - 1 == 1501
     assert not (out_dir / "figures").exists()
+    assert json.loads((out_dir / "summary.json").read_text())["log"] == {"format": "csv", "every": 10}
+
+
+def test_seeds_record_that_they_wrote_no_logs(x4_bin, tmp_path):
+    out_dir = tmp_path / "seeds"
+    sim(x4_bin, "hover", "--seeds", "2", "--log-every", "10", "--out", str(out_dir))
+    assert sorted(p.name for p in out_dir.iterdir()) == ["monte-carlo.json"]
+    runs = json.loads((out_dir / "monte-carlo.json").read_text())
+    assert len(runs) == 2
+    assert all(r["log"]["format"] is None for r in runs), [r["log"] for r in runs]
 
 
 def test_a_bad_scenario_file_names_file_line_and_field_and_exits_2(x4_bin, tmp_path):

@@ -53,6 +53,7 @@ def test_ulog_decimates_with_log_every(x4_bin, tmp_path):
     # 15 s at 1 kHz, every 10th step: 1501 records, 10 ms apart
     assert len(t) == 1501
     assert set(np.diff(t)) == {10_000}
+    assert summary(out_dir)["log"] == {"format": "ulog", "every": 10}
     # the vehicle ended near 2 m altitude (z = -2 in NED)
     z = ULog(str(out_dir / "vehicle-0.ulg")).get_dataset("vehicle_step").data["z"]
     assert abs(z[-1] + 2.0) < 0.05

@@ -1,7 +1,7 @@
 //! Per-vehicle step logs: the CSV contract of DESIGN.md §3, or PX4's ULog with the same
 //! numbers ([`UlogFiles`]), each written off the stepping thread.
 
-pub use log_set::{LogFormat, LogSet};
+pub use log_set::{LogFormat, LogSet, LogSettings};
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;

@@ -19,7 +19,7 @@
 //! on the stepping thread while the crew flies the next step.
 
 use super::commands::{Command, CommandSource};
-use super::log::{COLUMNS, Row};
+use super::log::{COLUMNS, LogSettings, Row};
 use super::metrics::{
     ClosestApproach, LayoutChange, MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics,
 };
@@ -128,6 +128,8 @@ pub struct Summary {
     pub vehicles: usize,
     /// Metric window, s.
     pub metric_window: [f64; 2],
+    /// The per-vehicle logs: their format (null when none were written) and decimation.
+    pub log: LogSettings,
     /// Per-vehicle figures.
     pub per_vehicle: Vec<VehicleMetrics>,
     /// Separation errors of neighbour pairs.
@@ -369,6 +371,10 @@ fn fly(
         duration: scenario.duration,
         vehicles: n,
         metric_window: [window.0, window.1],
+        log: LogSettings {
+            format: None,
+            every: opts.log_every.max(1),
+        },
         separations: metrics.scored_pairs(),
         layout_changes: metrics.changes.clone(),
         closest_approach: metrics.closest,

@@ -311,6 +311,7 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
         formation_figures(&dir, &trace, &neighbour_pairs(n), spacing)
             .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
     }
+    summary.log.format = Some(args.log_format);
     summary.wall_time_s = wall.elapsed().as_secs_f64();
     summary.process_cpu_time_s = cpu_time::ProcessTime::now().as_duration().as_secs_f64();
     let json = serde_json::to_string_pretty(&summary)?;

@@ -1,12 +1,14 @@
 //! Every vehicle's log of a run, in the format the user chose (`x4 sim --log-format`).
 
 use super::{CsvLog, Row, UlogFiles};
+use serde::Serialize;
 use std::io;
 use std::path::{Path, PathBuf};
 
 /// The file format of the per-vehicle logs; also the choices of `x4 sim --log-format`
 /// (`csv`, `ulog`), whose `--help` lines are the `help` strings below.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum LogFormat {
     /// The CSV of DESIGN.md §3 (`vehicle-<i>.csv`): a header line, then a line per row,
     /// numbers in their shortest round-trip form.
@@ -35,6 +37,18 @@ impl LogFormat {
     pub fn path(self, dir: &Path, vehicle: usize) -> PathBuf {
         dir.join(format!("vehicle-{vehicle}.{}", self.extension()))
     }
+}
+
+/// How a run's per-vehicle logs were written (`summary.json`'s `log`), so a summary says
+/// which files sit beside it and how densely they sample the flight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct LogSettings {
+    /// The format of the logs; `None` (null) when the run wrote none (`x4 sim --seeds`, the
+    /// sweep, a library caller's own sink). Filled in by the caller that writes them, as the
+    /// loop only hands rows to a sink.
+    pub format: Option<LogFormat>,
+    /// Rows went to the output every `every`-th step (`--log-every`; 1: every step).
+    pub every: usize,
 }
 
 /// The logs of every vehicle of a run.
