@@ -34,6 +34,7 @@ use std::time::Duration;
 use stepping::Crew;
 
 mod agent;
+mod claims;
 mod stepping;
 
 /// Measures the CPU time the loop spends, so output writing can be told apart from
