@@ -5,6 +5,7 @@
 //!
 //! `cargo bench -p autopilot --bench telemetry_encode` (needs the default `link` feature).
 
+use autopilot::control::Setpoint;
 use autopilot::hal::TimeUs;
 use autopilot::link::frames::encode;
 use autopilot::link::outbound::stream;
@@ -34,7 +35,12 @@ fn flying() -> Telemetry {
         rotor_speed: [890.0, 900.0, 895.0, 905.0],
         home: Vector3::new(10.0, 0.0, 0.0),
         local_origin: Vector3::new(10.0, 0.0, 0.0),
-        target: Some(Vector3::new(13.0, -4.0, -6.5)),
+        target: Some(Setpoint {
+            position: Vector3::new(13.0, -4.0, -6.5),
+            velocity: Vector3::new(1.9, 0.4, -0.1),
+            acceleration: Vector3::new(0.2, -0.1, 0.0),
+            yaw: 1.2,
+        }),
         mission: MissionProgress::default(),
         battery: 0.8,
         throttle: 0.5,

@@ -1,6 +1,9 @@
 """mavsdk_formation.py against `x4 sitl --vehicles 3` (issue 6): MAVSDK flies the leader
 vehicle through a 4-waypoint mission; the followers, streamed by the formation leader
-around its measured position, keep every separation within 0.3 m RMS of d = 3 m."""
+around its measured position, keep every separation within 0.3 m RMS of d = 3 m (issue 6).
+They are held to 0.1 m here: the formation leader feeds the leader vehicle's own
+trajectory-setpoint acceleration (its POSITION_TARGET_LOCAL_NED) forward to the followers;
+without it they lagged its starts and stops by half a metre (0.21 m RMS)."""
 
 import pathlib
 import sys
@@ -21,4 +24,4 @@ def test_followers_keep_their_slots_while_mavsdk_flies_the_leaders_mission():
     e = rms(errors)
     print(f"mission {m['duration_s']:.1f} s: separation RMS error {e:.3f} m, "
           f"max {max(abs(x) for x in errors):.3f} m")
-    assert e <= 0.3, f"separation RMS error {e:.3f} m > 0.3 m while the leader flew its mission"
+    assert e <= 0.1, f"separation RMS error {e:.3f} m > 0.1 m while the leader flew its mission"

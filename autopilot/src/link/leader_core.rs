@@ -6,7 +6,7 @@ use super::frames::command_header;
 use super::leader::{LeaderAction, LeaderConfig, ScenarioFlight};
 use super::leader_msgs::{
     Framer, GCS_LINK, LEADER_SYSTEM, command_long, heartbeat, local_fix, local_origin, param_set,
-    vehicle_link,
+    target_acceleration, vehicle_link,
 };
 use super::leader_params::FormParams;
 pub(super) use super::leader_requests::Purpose;
@@ -40,6 +40,9 @@ pub(super) struct Peer {
     pub landed: Option<mav::MavLandedState>,
     /// Flight mode of the latest HEARTBEAT.
     pub mode: Option<FlightMode>,
+    /// Acceleration of its latest POSITION_TARGET_LOCAL_NED (its trajectory setpoint's,
+    /// m/s², NED) and when it arrived: a free leader vehicle's, fed forward to the followers.
+    pub target_accel: Option<(Vector3<f64>, Instant)>,
 }
 
 impl Peer {
@@ -92,6 +95,9 @@ pub(super) struct Leader<R> {
     /// The leader vehicle is flown by someone else (engaged from a ground station): only
     /// the followers are streamed, their slots relative to its measured fix.
     pub free: bool,
+    /// The vehicle asked for POSITION_TARGET_LOCAL_NED at the fix rate (the free leader
+    /// vehicle), to be put back to its default rate when it no longer leads.
+    pub fast_target: Option<usize>,
     /// A free leader's formation is to start again around a new leader vehicle.
     pub restart: bool,
     pub next_action: usize,
@@ -152,6 +158,7 @@ impl<R: FnMut(String)> Leader<R> {
             streamed: vec![false; n],
             joining: vec![false; n],
             free: false,
+            fast_target: None,
             restart: false,
             next_action: 0,
             fixes: Vec::with_capacity(n),
@@ -279,6 +286,9 @@ impl<R: FnMut(String)> Leader<R> {
                     self.clock = Some((t, Instant::now()));
                 }
             }
+            MavMessage::POSITION_TARGET_LOCAL_NED(p) => {
+                peer.target_accel = target_acceleration(&p).map(|a| (a, Instant::now()));
+            }
             MavMessage::HEARTBEAT(h) if comp == 1 => {
                 let main = ((h.custom_mode >> 16) & 0xff) as u8;
                 let sub = (h.custom_mode >> 24) as u8;
@@ -369,6 +379,15 @@ impl<R: FnMut(String)> Leader<R> {
         }
     }
 
+    /// Vehicle `i`'s trajectory-setpoint acceleration if it arrived within
+    /// [`MAX_EXTRAPOLATION`] (zero otherwise: nothing is fed forward that is not known).
+    pub fn target_accel(&self, i: usize) -> Vector3<f64> {
+        match self.peers.get(i).and_then(|p| p.target_accel) {
+            Some((a, at)) if at.elapsed().as_secs_f64() * self.cfg.speed <= MAX_EXTRAPOLATION => a,
+            _ => Vector3::zeros(),
+        }
+    }
+
     /// Every vehicle's world-frame fix now, extrapolated from its latest telemetry; `false`
     /// until every vehicle has a home and a fix.
     pub fn world_fixes(&mut self) -> bool {
@@ -386,6 +405,20 @@ impl<R: FnMut(String)> Leader<R> {
         true
     }
 
+    /// Asks vehicle `i` for POSITION_TARGET_LOCAL_NED every `us` µs (0: its default rate).
+    async fn target_rate(&mut self, i: usize, us: f32) {
+        const POSITION_TARGET_LOCAL_NED: f32 = 85.0;
+        let Some(&sys) = self.cfg.system_ids.get(i).filter(|&&s| s != 0) else {
+            return;
+        };
+        let msg = command_long(
+            sys,
+            mav::MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            [POSITION_TARGET_LOCAL_NED, us, 0.0, 0.0, 0.0, 0.0, 0.0],
+        );
+        self.send(i, &msg).await;
+    }
+
     /// Once a second: the heartbeat to every vehicle and ground station, the telemetry the
     /// leader needs while it flies, forgotten ground stations and answered commands.
     pub async fn housekeeping(&mut self) {
@@ -396,6 +429,14 @@ impl<R: FnMut(String)> Leader<R> {
         }
         self.cmds.prune();
         let flying = self.phase != Phase::Idle;
+        let lead = self.free_leader().filter(|_| flying);
+        if let Some(old) = self.fast_target.filter(|&o| Some(o) != lead) {
+            self.target_rate(old, 0.0).await; // its default rate again
+        }
+        self.fast_target = lead;
+        if let Some(l) = lead {
+            self.target_rate(l, FIX_INTERVAL_US).await;
+        }
         for i in 0..self.cfg.vehicles.len() {
             let sys = self.cfg.system_ids.get(i).copied().unwrap_or(0);
             self.send(i, &heartbeat()).await;

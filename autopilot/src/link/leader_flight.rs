@@ -13,6 +13,7 @@ use crate::formation::{
 };
 use crate::vehicle::FlightMode;
 use mavlink::dialects::common as mav;
+use nalgebra::Vector3;
 
 /// Climb rate of the ground setpoints before scenario time 0, m/s: just enough for the
 /// vehicle to count it as a wish to fly, so its motors spool up at arming while the
@@ -94,6 +95,11 @@ impl<R: FnMut(String)> Leader<R> {
         if let Some(l) = frame {
             relative(&mut self.fixes, &l);
         }
+        // the leader vehicle's own trajectory-setpoint acceleration, as the headless
+        // formation feeds forward the leader's commanded one (zero until it is known)
+        let accel = self
+            .free_leader()
+            .map_or_else(Vector3::zeros, |l| self.target_accel(l));
         let Some(f) = self.formation.as_mut() else {
             return;
         };
@@ -102,6 +108,7 @@ impl<R: FnMut(String)> Leader<R> {
             for r in &mut self.refs {
                 r.position += l.position;
                 r.velocity += l.velocity;
+                r.acceleration += accel;
             }
         }
         if nudge {
@@ -305,11 +312,15 @@ impl<R: FnMut(String)> Leader<R> {
     /// vehicle, which is left to whoever flies it.
     /// The leader vehicle's fix when the formation flies around a free leader.
     fn free_frame(&self) -> Option<VehicleFix> {
+        self.fixes.get(self.free_leader()?).copied()
+    }
+
+    /// The vehicle the formation flies around when its leader vehicle is flown freely.
+    pub fn free_leader(&self) -> Option<usize> {
         if !self.free {
             return None;
         }
-        let l = self.formation.as_ref()?.layout().members.first().copied()?;
-        self.fixes.get(l).copied()
+        self.formation.as_ref()?.layout().members.first().copied()
     }
 
     /// (Re)starts the formation around the leader vehicle FORM_LEADER wherever it is flown:

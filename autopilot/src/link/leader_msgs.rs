@@ -4,6 +4,7 @@
 //! Kept apart from the async shell so every conversion is unit-tested.
 
 use super::frames::{encode, raw_v2};
+use super::outbound::f32s;
 use super::signing::{Signing, clock_now};
 use crate::formation::Reference;
 use crate::vehicle::{Geodetic, TangentPlane};
@@ -161,19 +162,20 @@ pub fn setpoint(
     yaw: f64,
     origin: &Vector3<f64>,
 ) -> MavMessage {
-    let p = r.position - origin;
-    let v = within_follower_limits(r.velocity);
+    let [x, y, z] = f32s(r.position - origin);
+    let [vx, vy, vz] = f32s(within_follower_limits(r.velocity));
+    let [afx, afy, afz] = f32s(r.acceleration);
     MavMessage::SET_POSITION_TARGET_LOCAL_NED(mav::SET_POSITION_TARGET_LOCAL_NED_DATA {
         time_boot_ms,
-        x: p.x as f32,
-        y: p.y as f32,
-        z: p.z as f32,
-        vx: v.x as f32,
-        vy: v.y as f32,
-        vz: v.z as f32,
-        afx: r.acceleration.x as f32,
-        afy: r.acceleration.y as f32,
-        afz: r.acceleration.z as f32,
+        x,
+        y,
+        z,
+        vx,
+        vy,
+        vz,
+        afx,
+        afy,
+        afz,
         yaw: yaw as f32,
         yaw_rate: 0.0,
         type_mask: mav::PositionTargetTypemask::from_bits_truncate(SETPOINT_MASK),
@@ -206,10 +208,38 @@ pub fn local_fix(l: &mav::LOCAL_POSITION_NED_DATA) -> Option<(Vector3<f64>, Vect
     (p.iter().chain(v.iter()).all(|x| x.is_finite())).then_some((p, v))
 }
 
+/// POSITION_TARGET_LOCAL_NED type-mask bits that say the acceleration is not given.
+const ACCEL_IGNORED: u16 = 0b111 << 6;
+
+/// The acceleration of a POSITION_TARGET_LOCAL_NED (a vehicle's trajectory setpoint, NED),
+/// or `None` if its type mask says it is not given or it is not finite.
+pub fn target_acceleration(p: &mav::POSITION_TARGET_LOCAL_NED_DATA) -> Option<Vector3<f64>> {
+    let a = Vector3::new(f64::from(p.afx), f64::from(p.afy), f64::from(p.afz));
+    (p.type_mask.bits() & ACCEL_IGNORED == 0 && a.iter().all(|x| x.is_finite())).then_some(a)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use mavlink::MavlinkReader;
+
+    #[test]
+    fn a_position_targets_acceleration_is_read_only_when_given_and_finite() {
+        let mut p = mav::POSITION_TARGET_LOCAL_NED_DATA {
+            afx: 0.5,
+            afy: -0.25,
+            afz: 0.0,
+            type_mask: mav::PositionTargetTypemask::from_bits_truncate(1 << 11),
+            ..Default::default()
+        };
+        assert_eq!(target_acceleration(&p), Some(Vector3::new(0.5, -0.25, 0.0)));
+        // PX4's position-only target (0xDF8) ignores the acceleration: none is read
+        p.type_mask = mav::PositionTargetTypemask::from_bits_truncate(0xDF8);
+        assert_eq!(target_acceleration(&p), None);
+        p.type_mask = mav::PositionTargetTypemask::from_bits_truncate(1 << 11);
+        p.afy = f32::NAN;
+        assert_eq!(target_acceleration(&p), None);
+    }
 
     #[test]
     fn a_setpoint_is_in_the_vehicles_own_frame_and_decodes() {

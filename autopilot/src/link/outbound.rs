@@ -9,6 +9,14 @@ use crate::vehicle::{FlightMode, LandedState, ParamEntry, Severity, TangentPlane
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
 
+/// POSITION_TARGET_LOCAL_NED's type mask: only the yaw rate (bit 11) is not given.
+const TARGET_MASK: u16 = 1 << 11;
+
+/// A vector's components as MAVLink's `float` fields.
+pub(super) fn f32s(v: nalgebra::Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
 /// MAVLink component id of the autopilot.
 pub const AUTOPILOT_COMPONENT: u8 = 1;
 
@@ -182,21 +190,25 @@ pub fn stream(id: u32, t: &Telemetry, plane: &TangentPlane, unix_us: u64) -> Opt
             throttle: (t.throttle * 100.0).round() as u16,
         }),
         ids::POSITION_TARGET_LOCAL_NED => {
-            let p = t.target? - t.local_origin;
+            let sp = t.target?;
+            let [x, y, z] = f32s(sp.position - t.local_origin);
+            let [vx, vy, vz] = f32s(sp.velocity);
+            let [afx, afy, afz] = f32s(sp.acceleration);
             MavMessage::POSITION_TARGET_LOCAL_NED(mav::POSITION_TARGET_LOCAL_NED_DATA {
                 time_boot_ms: boot_ms(t),
-                x: p.x as f32,
-                y: p.y as f32,
-                z: p.z as f32,
-                vx: 0.0,
-                vy: 0.0,
-                vz: 0.0,
-                afx: 0.0,
-                afy: 0.0,
-                afz: 0.0,
-                yaw: 0.0,
+                x,
+                y,
+                z,
+                vx,
+                vy,
+                vz,
+                afx,
+                afy,
+                afz,
+                yaw: sp.yaw as f32,
                 yaw_rate: 0.0,
-                type_mask: mav::PositionTargetTypemask::from_bits_truncate(0xDF8),
+                // position, velocity, acceleration and yaw used; yaw rate ignored (bit 11)
+                type_mask: mav::PositionTargetTypemask::from_bits_truncate(TARGET_MASK),
                 coordinate_frame: mav::MavFrame::MAV_FRAME_LOCAL_NED,
             })
         }
@@ -423,6 +435,29 @@ mod tests {
         assert_eq!(g.relative_alt, 3000);
         assert_eq!(g.alt, 491_000);
         assert!(stream(ids::POSITION_TARGET_LOCAL_NED, &tel(false), &plane, 0).is_none());
+    }
+
+    #[test]
+    fn the_position_target_is_the_whole_trajectory_setpoint_in_the_local_frame() {
+        let mut t = tel(true);
+        t.target = Some(crate::control::Setpoint {
+            position: Vector3::new(4.0, 2.0, -5.0),
+            velocity: Vector3::new(1.5, -0.5, 0.0),
+            acceleration: Vector3::new(0.25, 0.0, -0.125),
+            yaw: 0.5,
+        });
+        let plane = TangentPlane::default();
+        let Some(MavMessage::POSITION_TARGET_LOCAL_NED(p)) =
+            stream(ids::POSITION_TARGET_LOCAL_NED, &t, &plane, 0)
+        else {
+            panic!()
+        };
+        assert_eq!((p.x, p.y, p.z), (3.0, 0.0, -5.0)); // less the local origin (1, 2, 0)
+        assert_eq!((p.vx, p.vy, p.vz), (1.5, -0.5, 0.0));
+        assert_eq!((p.afx, p.afy, p.afz), (0.25, 0.0, -0.125));
+        assert_eq!(p.yaw, 0.5);
+        assert_eq!(p.type_mask.bits(), 1 << 11); // only the yaw rate is not given
+        assert_eq!(p.coordinate_frame, mav::MavFrame::MAV_FRAME_LOCAL_NED);
     }
 
     #[test]

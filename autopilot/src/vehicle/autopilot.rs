@@ -372,7 +372,7 @@ impl Vehicle {
             rotor_speed: f.rotor_speed,
             home: self.home,
             local_origin: self.local_origin,
-            target: self.last_setpoint.map(|s| s.position),
+            target: self.last_setpoint,
             mission: MissionProgress {
                 current: self.mission.current(),
                 total,

@@ -2,6 +2,7 @@
 //! turns into MAVLink telemetry at whatever rates its peers ask for.
 
 use super::mode::{FlightMode, LandedState};
+use crate::control::Setpoint;
 use crate::hal::{ROTOR_COUNT, TimeUs};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -51,8 +52,11 @@ pub struct Telemetry {
     pub home: Vector3<f64>,
     /// Origin of LOCAL_POSITION_NED and local setpoints: where the vehicle was spawned.
     pub local_origin: Vector3<f64>,
-    /// Position the controller is told to reach, world NED (None when not flying).
-    pub target: Option<Vector3<f64>>,
+    /// The trajectory setpoint the controller is told to follow, world NED (None when not
+    /// flying): streamed as POSITION_TARGET_LOCAL_NED with its velocity and acceleration,
+    /// as PX4 streams its trajectory setpoint, so a formation leader can feed a leader
+    /// vehicle's acceleration forward to the followers.
+    pub target: Option<Setpoint>,
     /// Mission progress.
     pub mission: MissionProgress,
     /// Battery remaining, 0 to 1.
