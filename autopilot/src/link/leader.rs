@@ -6,7 +6,7 @@
 //! FORM_* parameters and its commands engage, disengage and reshape the formation.
 //!
 //! This file is the public surface and the socket loop; the state machine is
-//! [`super::leader_core`], the ground-station side [`super::leader_gcs`], the messages
+//! `leader_core.rs`, the ground-station side `leader_gcs.rs`, the messages
 //! [`super::leader_msgs`], the parameters [`super::leader_params`] and the commands
 //! [`super::leader_cmds`].
 

@@ -102,7 +102,7 @@ const fn str_eq(a: &str, b: &str) -> bool {
 /// A CSV file of rows, numbers written with shortest round-trip precision.
 ///
 /// Rows are only copied here; a writer thread shared by every log formats them (Żmij,
-/// printed as `ryu` prints) and writes them in batches of [`writer::BATCH`] rows. With every
+/// printed as `ryu` prints) and writes them in batches of 64 rows (`writer::BATCH`). With every
 /// step of a swarm logged, text is the run's largest cost after the simulation itself
 /// (≈ 820 bytes a row), and on its own thread it no longer holds the stepping back. A
 /// write error is reported by a later [`CsvLog::write`] or by [`CsvLog::finish`].

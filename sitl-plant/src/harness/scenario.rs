@@ -1,7 +1,7 @@
 //! Scenarios: what a run flies, as plain data loadable from TOML.
 //!
 //! A scenario names the vehicles, the commands they get, the wind, the faults and the
-//! metric window. Built-in ones are in [`super::builtin`]; a TOML file has the same shape
+//! metric window. Built-in ones are in [`super::builtin()`]; a TOML file has the same shape
 //! (every table and field is documented here) and is checked with unknown fields denied.
 
 use crate::physics::{Fault, FaultKind, GustPulse, VehicleParams, WindCoupling};

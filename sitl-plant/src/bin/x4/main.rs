@@ -1,4 +1,8 @@
-//! `x4`: the X-4 formation simulator (headless, `x4 sim`) and, later, the SITL swarm.
+//! `x4`: the X-4 formation simulator: headless (`x4 sim`), the SITL swarm behind MAVLink
+//! endpoints (`x4 sitl`) and the formation leader on its own (`x4 formation`).
+// The options' doc comments are clap's `--help` text, where `<scenario>` is a placeholder
+// to read, not an HTML tag.
+#![allow(rustdoc::invalid_html_tags)]
 
 /// `println!` that ignores a closed stdout (`x4 sim | head` must not panic).
 macro_rules! say {
