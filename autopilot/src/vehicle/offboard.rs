@@ -147,18 +147,17 @@ impl OffboardState {
         // Acceleration ramps along the jerk for one sample interval, then holds:
         // a(c) = a0 + j·min(c, h), and velocity and position are its integrals.
         let JerkEstimate { jerk: j, horizon } = self.jerk;
-        let ramp = carry.min(horizon);
+        let (ramp, held) = (carry.min(horizon), carry - carry.min(horizon));
         let a = a0 + j * ramp;
         let v = match sp.velocity {
             Some(v0) if sp.position.is_some() => {
-                v0 + a0 * carry + j * (0.5 * ramp * ramp + ramp * (carry - ramp))
+                v0 + a0 * carry + j * (0.5 * ramp * ramp + ramp * held)
             }
             Some(v) => v,
             None if sp.position.is_some() => Vector3::zeros(),
             None => self.velocity + a * dt,
         };
         self.velocity = v;
-        let held = carry - ramp;
         let p = match (sp.position, sp.velocity) {
             (Some(p), Some(v0)) => {
                 p + v0 * carry
