@@ -321,15 +321,15 @@ mod tests {
 
     #[test]
     fn neighbours_come_cell_by_cell_in_xyz_order_even_where_keys_wrap() {
-        // A column straddling the origin and one straddling the wrap of the key space.
+        // Columns straddling the origin and the wrap of the key space, in z, y or both.
         let far = (AXIS_BIAS - 1) as f64 * 2.0;
-        for z0 in [0.0, far] {
+        for (y0, z0) in [(0.0, 0.0), (0.0, far), (far, 0.0), (far, far)] {
             let pts: Vec<Vector3<f64>> = (0..60)
                 .map(|i| {
                     let f = i as f64;
                     Vector3::new(
                         (f * 0.37).sin() * 3.0,
-                        (f * 0.91).cos() * 3.0,
+                        y0 + (f * 0.91).cos() * 3.0,
                         z0 + (f * 0.13).sin() * 3.0,
                     )
                 })
