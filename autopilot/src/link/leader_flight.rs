@@ -308,8 +308,6 @@ impl<R: FnMut(String)> Leader<R> {
         }
     }
 
-    /// Every member airborne: the followers blend into their slots around the leader
-    /// vehicle, which is left to whoever flies it.
     /// The leader vehicle's fix when the formation flies around a free leader.
     fn free_frame(&self) -> Option<VehicleFix> {
         self.fixes.get(self.free_leader()?).copied()
