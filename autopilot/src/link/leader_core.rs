@@ -24,6 +24,10 @@ use tokio::net::UdpSocket;
 const FIX_INTERVAL_US: f32 = 10_000.0;
 /// Extrapolation of a fix beyond this age is not trusted, s.
 const MAX_EXTRAPOLATION: f64 = 0.1;
+/// Message ids the leader asks rates of (as MAV_CMD_SET_MESSAGE_INTERVAL's float param1).
+const LOCAL_POSITION_NED: f32 = 32.0;
+const POSITION_TARGET_LOCAL_NED: f32 = 85.0;
+const EXTENDED_SYS_STATE: f32 = 245.0;
 /// Rate of EXTENDED_SYS_STATE the leader asks for, to see take-offs and spool-ups, µs.
 const STATE_INTERVAL_US: f32 = 50_000.0;
 /// A ground station silent this long is forgotten.
@@ -379,11 +383,16 @@ impl<R: FnMut(String)> Leader<R> {
         }
     }
 
+    /// Vehicle time since `at` (wall time × the swarm's speed), s.
+    fn age(&self, at: Instant) -> f64 {
+        at.elapsed().as_secs_f64() * self.cfg.speed
+    }
+
     /// Vehicle `i`'s trajectory-setpoint acceleration if it arrived within
     /// [`MAX_EXTRAPOLATION`] (zero otherwise: nothing is fed forward that is not known).
     pub fn target_accel(&self, i: usize) -> Vector3<f64> {
         match self.peers.get(i).and_then(|p| p.target_accel) {
-            Some((a, at)) if at.elapsed().as_secs_f64() * self.cfg.speed <= MAX_EXTRAPOLATION => a,
+            Some((a, at)) if self.age(at) <= MAX_EXTRAPOLATION => a,
             _ => Vector3::zeros(),
         }
     }
@@ -396,7 +405,7 @@ impl<R: FnMut(String)> Leader<R> {
             let (Some(o), Some((pos, vel, at))) = (p.origin, p.fix) else {
                 return false;
             };
-            let age = (at.elapsed().as_secs_f64() * self.cfg.speed).min(MAX_EXTRAPOLATION);
+            let age = self.age(at).min(MAX_EXTRAPOLATION);
             self.fixes.push(VehicleFix {
                 position: o + pos + vel * age,
                 velocity: vel,
@@ -405,16 +414,15 @@ impl<R: FnMut(String)> Leader<R> {
         true
     }
 
-    /// Asks vehicle `i` for POSITION_TARGET_LOCAL_NED every `us` µs (0: its default rate).
-    async fn target_rate(&mut self, i: usize, us: f32) {
-        const POSITION_TARGET_LOCAL_NED: f32 = 85.0;
+    /// Asks vehicle `i` for message `id` every `us` µs (0: its default rate).
+    async fn message_interval(&mut self, i: usize, id: f32, us: f32) {
         let Some(&sys) = self.cfg.system_ids.get(i).filter(|&&s| s != 0) else {
             return;
         };
         let msg = command_long(
             sys,
             mav::MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-            [POSITION_TARGET_LOCAL_NED, us, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [id, us, 0.0, 0.0, 0.0, 0.0, 0.0],
         );
         self.send(i, &msg).await;
     }
@@ -431,11 +439,14 @@ impl<R: FnMut(String)> Leader<R> {
         let flying = self.phase != Phase::Idle;
         let lead = self.free_leader().filter(|_| flying);
         if let Some(old) = self.fast_target.filter(|&o| Some(o) != lead) {
-            self.target_rate(old, 0.0).await; // its default rate again
+            // its default rate again
+            self.message_interval(old, POSITION_TARGET_LOCAL_NED, 0.0)
+                .await;
         }
         self.fast_target = lead;
         if let Some(l) = lead {
-            self.target_rate(l, FIX_INTERVAL_US).await;
+            self.message_interval(l, POSITION_TARGET_LOCAL_NED, FIX_INTERVAL_US)
+                .await;
         }
         for i in 0..self.cfg.vehicles.len() {
             let sys = self.cfg.system_ids.get(i).copied().unwrap_or(0);
@@ -444,13 +455,11 @@ impl<R: FnMut(String)> Leader<R> {
                 continue;
             }
             if flying {
-                for (id, us) in [(32.0, FIX_INTERVAL_US), (245.0, STATE_INTERVAL_US)] {
-                    let msg = command_long(
-                        sys,
-                        mav::MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-                        [id, us, 0.0, 0.0, 0.0, 0.0, 0.0],
-                    );
-                    self.send(i, &msg).await;
+                for (id, us) in [
+                    (LOCAL_POSITION_NED, FIX_INTERVAL_US),
+                    (EXTENDED_SYS_STATE, STATE_INTERVAL_US),
+                ] {
+                    self.message_interval(i, id, us).await;
                 }
             }
             if self.peers.get(i).is_some_and(|p| p.origin.is_none()) {
