@@ -128,7 +128,7 @@ fn print_gust_variants() {
 }
 
 #[test]
-#[ignore]
+#[ignore = "exploration: prints noisy-sensor hover, step and Dryden figures of two attitude-reference tunings, for the search; asserts nothing"]
 fn print_noise_variants() {
     use sitl_plant::physics::SensorModel;
     let base = Tuning::default();
@@ -164,7 +164,7 @@ fn print_noise_variants() {
 }
 
 #[test]
-#[ignore]
+#[ignore = "exploration: prints a trace of the 0.8× mass case with and without sensor noise, for debugging; the ±20 % mass cases are scored by the robustness matrix (closed_loop_robustness.rs, x4 sim --sweep)"]
 fn print_light_mass() {
     for noisy in [false, true] {
         let mut sc = robust_case(true, 0.8, [1.0; 3], None);
@@ -187,7 +187,7 @@ fn print_light_mass() {
 }
 
 #[test]
-#[ignore]
+#[ignore = "exploration: prints the bandwidth-matched PID's figures, for comparison; asserts nothing"]
 fn print_matched_pid() {
     let mut t = Tuning::default();
     t.pid = autopilot::control::PidTuning::bandwidth_matched(
