@@ -41,43 +41,15 @@ fn report(kind: ControllerKind) -> usize {
     fails
 }
 
-/// The matrix's corners (mass and all inertia axes together at ±20 %) and two Dryden seeds,
-/// hover only: a subset cheap enough for every `cargo test`.
+/// All 182 cases, in parallel: ≈ 6 s in the test profile (which is optimised), so it runs
+/// in every `cargo test`; `x4 sim --sweep` prints the same matrix as a table.
 #[test]
-fn smdo_flies_the_matrix_corners_with_sensor_noise() {
-    let t = Tuning::default();
-    let mut cases = Vec::new();
-    for m in [0.8, 1.2] {
-        for i in [0.8, 1.2] {
-            cases.push((format!("m{m} I{i}"), robust_case(true, m, [i; 3], None)));
-        }
-    }
-    for seed in [3, 7] {
-        cases.push((
-            format!("dryden {seed}"),
-            robust_case(true, 1.0, [1.0; 3], Some(seed)),
-        ));
-    }
-    let rows: Vec<(String, Robustness)> = cases
-        .into_par_iter()
-        .map(|(n, sc)| (n, robustness(&fly(ControllerKind::Smdo, &t, &sc))))
-        .collect();
-    for (name, r) in rows {
-        assert!(
-            !r.tumbled && !r.ground_contact && r.rms <= 0.3,
-            "{name}: {r:?}"
-        );
-    }
-}
-
-#[test]
-#[ignore = "long (182 runs); run with --release -- --ignored --nocapture"]
 fn smdo_flies_the_whole_robustness_matrix() {
     assert_eq!(report(ControllerKind::Smdo), 0);
 }
 
 #[test]
-#[ignore = "long (182 runs); the baseline's figures, for comparison"]
+#[ignore = "a printout: the PID baseline's figures over the same matrix, for comparison; asserts nothing (run with -- --ignored --nocapture)"]
 fn pid_robustness_matrix_report() {
     report(ControllerKind::Pid);
 }
