@@ -25,6 +25,7 @@ fn sample(start: Vector3<f64>, t: f64) -> OffboardSetpoint {
         acceleration: Some(Vector3::new(0.0, -a * w * w * s, 0.0)),
         yaw: Some(0.0),
         yaw_rate: None,
+        sampled_at: None,
     }
 }
 

@@ -5,7 +5,7 @@
 
 use super::commands::LinkCommand;
 use super::endpoint::Endpoint;
-use super::frames::command_ack;
+use super::frames::{ack_result, command_ack};
 use super::host::ReplyTo;
 use super::inbound::ReplyKind;
 use super::outbound::{autopilot_version, home_position, param_value, status_text, stream};
@@ -14,16 +14,6 @@ use crate::vehicle::{Response, Severity, VehicleEvent};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
 use std::net::SocketAddr;
-
-fn result_of(r: &Response) -> u8 {
-    match r {
-        Response::TemporarilyRejected(_) => 1,
-        Response::Denied(_) | Response::ParamError { .. } | Response::MissionRejected { .. } => 2,
-        Response::Unsupported(_) => 3,
-        Response::Failed(_) => 4,
-        _ => 0,
-    }
-}
 
 impl Endpoint {
     async fn ack(&mut self, to: &ReplyTo, command: u16, result: u8) {
@@ -44,7 +34,7 @@ impl Endpoint {
     /// The vehicle's answer to a request from this link.
     pub(super) async fn answer(&mut self, to: &ReplyTo, resp: &Response) {
         match to.kind {
-            ReplyKind::CommandAck(cmd) => self.ack(to, cmd, result_of(resp)).await,
+            ReplyKind::CommandAck(cmd) => self.ack(to, cmd, ack_result(resp)).await,
             ReplyKind::ParamRead | ReplyKind::ParamSet => match resp {
                 Response::Params { entries, count } => {
                     for e in entries {
@@ -187,8 +177,12 @@ impl Endpoint {
                 self.send_to(&m, to.peer).await;
             }
             LinkCommand::Timesync { ts1 } => {
+                // as PX4 answers: its boot clock (the clock of every `time_boot_ms` it
+                // sends) in nanoseconds, so the asker maps its own clock onto the vehicle's;
+                // never 0, which would read as a request (before the first step)
+                let boot_us = i64::try_from(self.tel().time.0).unwrap_or(i64::MAX);
                 let m = MavMessage::TIMESYNC(mav::TIMESYNC_DATA {
-                    tc1: (unix_now() as i64).saturating_mul(1000),
+                    tc1: boot_us.saturating_mul(1000).max(1),
                     ts1,
                     target_system: to.system,
                     target_component: to.component,

@@ -2,12 +2,26 @@
 //! answer command ids the generated `MavCmd` enum does not know (UNSUPPORTED, never silence),
 //! and the header fields of a COMMAND_* frame that failed to decode for the same reason.
 
+use crate::vehicle::Response;
 use mavlink::dialects::common::MavMessage;
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 
 /// COMMAND_ACK's message id and CRC extra byte.
 const COMMAND_ACK_ID: u32 = 77;
 const COMMAND_ACK_CRC_EXTRA: u8 = 143;
+
+/// The MAV_RESULT a COMMAND_ACK gives for the vehicle's answer `r`: PX4's codes,
+/// TEMPORARILY_REJECTED (1) for "not now", DENIED (2) for "not like this", UNSUPPORTED (3),
+/// FAILED (4), ACCEPTED (0) otherwise.
+pub fn ack_result(r: &Response) -> u8 {
+    match r {
+        Response::TemporarilyRejected(_) => 1,
+        Response::Denied(_) | Response::ParamError { .. } | Response::MissionRejected { .. } => 2,
+        Response::Unsupported(_) => 3,
+        Response::Failed(_) => 4,
+        _ => 0,
+    }
+}
 
 /// `msg` as a MAVLink 2 frame from `system`/`component` with sequence `seq`.
 pub fn encode(system: u8, component: u8, seq: u8, msg: &MavMessage) -> Vec<u8> {

@@ -2,10 +2,13 @@
 //! are passed on: at most one per kind every [`HEARTBEAT_GATE`], so a flood of heartbeats
 //! costs the host's request queue nothing and cannot crowd out real commands.
 
-use super::leader_msgs::LEADER_SYSTEM;
 use crate::vehicle::PeerKind;
 use mavlink::dialects::common as mav;
 use std::time::{Duration, Instant};
+
+/// The formation leader's MAVLink system id: a HEARTBEAT from it is the leader's, whatever
+/// MAV_TYPE it claims, and the vehicles answer its setpoints as they answer a GCS's.
+pub const LEADER_SYSTEM: u8 = 250;
 
 /// Shortest wall time between two heartbeats of one kind handed to the vehicle (GCSs beat at
 /// 1 Hz; at `--speed 10` that is 0.1 s of wall time per simulated second, still passed).

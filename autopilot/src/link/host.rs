@@ -6,9 +6,11 @@
 
 use super::inbound::ReplyKind;
 use super::rates::LinkKind;
+use crate::hal::TimeUs;
 use crate::vehicle::{Response, Telemetry, VehicleCommand, VehicleEvent};
 use std::net::SocketAddr;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use tokio::sync::{broadcast, mpsc, watch};
 
 /// Requests the host may hold unapplied before the link answers "busy".
@@ -62,12 +64,32 @@ pub struct VehicleLink {
     pub requests: mpsc::Sender<Request>,
 }
 
+/// The simulation's clock as the host publishes it: the time of the step whose telemetry
+/// the vehicles last published. A component in the same process (the formation leader
+/// inside `x4 sitl`) runs on it instead of on wall time, so its setpoints are stamped and
+/// its fixes aged in the vehicles' own time, whatever the scheduling of the threads.
+#[derive(Debug, Clone, Default)]
+pub struct SimClock(Arc<AtomicU64>);
+
+impl SimClock {
+    /// The latest step's time.
+    pub fn now(&self) -> TimeUs {
+        TimeUs(self.0.load(Ordering::Acquire))
+    }
+
+    /// Publishes the time of the step just completed.
+    pub fn publish(&self, t: TimeUs) {
+        self.0.store(t.0, Ordering::Release);
+    }
+}
+
 /// The host's ends of every vehicle's channels.
 #[derive(Debug)]
 pub struct HostBus {
     requests: mpsc::Receiver<Request>,
     telemetry: Vec<watch::Sender<Telemetry>>,
     outbox: Vec<broadcast::Sender<Arc<Outgoing>>>,
+    clock: SimClock,
 }
 
 /// Channels for vehicles starting with telemetry `initial` (one per vehicle).
@@ -78,6 +100,7 @@ pub fn bus(initial: &[Telemetry]) -> (Vec<VehicleLink>, HostBus) {
         requests: rx,
         telemetry: Vec::new(),
         outbox: Vec::new(),
+        clock: SimClock::default(),
     };
     for t in initial {
         let (wt, wr) = watch::channel(*t);
@@ -111,6 +134,16 @@ impl HostBus {
         if let Some(b) = self.outbox.get(i) {
             let _ = b.send(Arc::new(out));
         }
+    }
+
+    /// Publishes the time of the step whose telemetry was just published.
+    pub fn publish_time(&self, t: TimeUs) {
+        self.clock.publish(t);
+    }
+
+    /// A handle on the simulation's clock, for components in the same process.
+    pub fn clock(&self) -> SimClock {
+        self.clock.clone()
     }
 
     /// Whether every link has gone (the network side shut down).

@@ -13,7 +13,7 @@ use mavlink::dialects::common as mav;
 const TARGET_MASK: u16 = 1 << 11;
 
 /// A vector's components as MAVLink's `float` fields.
-pub(super) fn f32s(v: nalgebra::Vector3<f64>) -> [f32; 3] {
+pub fn f32s(v: nalgebra::Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
 

@@ -2,6 +2,7 @@
 //! picks the parts, the frame says what they are relative to. A used field that is not a
 //! number is refused by name.
 
+use crate::hal::TimeUs;
 use crate::vehicle::{Geodetic, OffboardSetpoint, TangentPlane, Telemetry};
 use mavlink::dialects::common as mav;
 use nalgebra::{Rotation3, Vector3};
@@ -128,6 +129,7 @@ pub fn local_setpoint(
         9 => sp.position = sp.position.map(|d| local + heading * d),
         _ => {}
     }
+    sp.sampled_at = stamp(s.time_boot_ms);
     Ok(sp)
 }
 
@@ -162,5 +164,14 @@ pub fn global_setpoint(
         yaw: s.yaw,
         yaw_rate: s.yaw_rate,
     };
-    parts(&p, t.position - t.local_origin)
+    let mut sp = parts(&p, t.position - t.local_origin)?;
+    sp.sampled_at = stamp(s.time_boot_ms);
+    Ok(sp)
+}
+
+/// A setpoint's `time_boot_ms` as the instant it is for on the vehicle's clock; 0 (what
+/// most senders put there) says nothing. Whether a stamp is plausible is the vehicle's to
+/// judge against its own clock.
+fn stamp(time_boot_ms: u32) -> Option<TimeUs> {
+    (time_boot_ms != 0).then(|| TimeUs::from_millis(u64::from(time_boot_ms)))
 }

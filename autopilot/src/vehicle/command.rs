@@ -31,6 +31,11 @@ pub struct OffboardSetpoint {
     pub yaw: Option<f64>,
     /// Heading rate, rad/s.
     pub yaw_rate: Option<f64>,
+    /// When the sample is for, on this vehicle's clock (SET_POSITION_TARGET's `time_boot_ms`
+    /// when the sender maps its clock onto the vehicle's, as a formation leader does): a
+    /// trajectory sample is evaluated at the vehicle's own step time from this instant, not
+    /// from when its datagram happened to arrive. `None`: from its arrival.
+    pub sampled_at: Option<crate::hal::TimeUs>,
 }
 
 /// Which parameters a read asks for.

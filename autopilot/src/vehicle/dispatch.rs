@@ -17,9 +17,9 @@ use crate::control::FlightController;
 
 /// Fastest horizontal speed a command may ask for, m/s: the top of MPC_XY_CRUISE's range, so
 /// no command makes the vehicle faster than its own parameters can.
-pub(crate) const MAX_SPEED: f64 = 5.0;
+pub const MAX_SPEED: f64 = 5.0;
 /// Fastest vertical offboard velocity, m/s (the top of MPC_Z_VEL_MAX_UP's range).
-pub(crate) const MAX_CLIMB: f64 = 3.0;
+pub const MAX_CLIMB: f64 = 3.0;
 /// Largest offboard acceleration, m/s²: about what the X-4 can pull at full tilt.
 const MAX_ACCEL: f64 = 10.0;
 /// Farthest a command may send the vehicle or move its home, m (the reposition limit).

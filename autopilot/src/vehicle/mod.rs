@@ -16,7 +16,7 @@
 mod autopilot;
 mod command;
 mod dispatch;
-pub(crate) use dispatch::{MAX_CLIMB, MAX_SPEED};
+pub use dispatch::{MAX_CLIMB, MAX_SPEED};
 mod failsafe;
 mod geo;
 mod geofence;

@@ -9,18 +9,22 @@ use nalgebra::Vector3;
 /// The last offboard setpoint and the state integrated from it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OffboardState {
+    /// The last setpoint and when it arrived (for the loss timer).
     last: Option<(OffboardSetpoint, TimeUs)>,
+    /// The instant the last setpoint is for: its stamp, or its arrival (see [`sample_time`]).
+    sampled: TimeUs,
     position: Option<Vector3<f64>>,
     velocity: Vector3<f64>,
     yaw: Option<f64>,
-    /// Time since the last setpoint arrived, s (advanced by [`OffboardState::command`]).
+    /// Time since the instant the last setpoint is for, s (advanced by
+    /// [`OffboardState::command`]).
     age: f64,
     /// Jerk between the last two trajectory samples and how long it may be carried for.
     jerk: JerkEstimate,
 }
 
 /// The jerk a stream of full trajectory samples implies: the change of acceleration
-/// between the last two samples over the time between their arrivals. MAVLink's
+/// between the last two samples over the time between the instants they are for. MAVLink's
 /// SET_POSITION_TARGET_LOCAL_NED has no jerk field, and an acceleration held between
 /// samples is a staircase whose steps, differentiated at the control rate, are jerk
 /// spikes in the attitude reference's rate feed-forward (at 100 Hz they cost a
@@ -43,6 +47,22 @@ const MAX_CARRY: f64 = 1.0;
 const MIN_JERK_INTERVAL: f64 = 1e-3;
 /// Samples further apart than this, s, are not a stream: no jerk is inferred.
 const MAX_JERK_INTERVAL: f64 = 0.1;
+
+/// A stamp further behind the vehicle's clock than this, s, is not taken as one: the sample
+/// counts from its arrival. A sender that counts its own time in `time_boot_ms` (MAVSDK
+/// stamps its own uptime) is then at worst this far off, no more than a late datagram.
+const MAX_STAMP_AGE: f64 = 0.1;
+
+/// The instant a setpoint received at `now` is for: its stamp on the vehicle's clock when
+/// it has a plausible one (not ahead of `now`, at most [`MAX_STAMP_AGE`] behind), so the
+/// time its datagram spent in sockets and queues is carried along its own kinematics
+/// instead of being lost; its arrival otherwise.
+fn sample_time(sp: &OffboardSetpoint, now: TimeUs) -> TimeUs {
+    match sp.sampled_at {
+        Some(at) if at <= now && (now - at).as_secs_f64() <= MAX_STAMP_AGE => at,
+        _ => now,
+    }
+}
 
 /// The acceleration of a full trajectory sample (position, velocity and acceleration).
 fn trajectory_accel(sp: &OffboardSetpoint) -> Option<Vector3<f64>> {
@@ -82,22 +102,24 @@ impl OffboardState {
         if let Some(y) = sp.yaw {
             self.yaw = Some(y);
         }
-        self.jerk = self.jerk_to(&sp, now);
+        let sampled = sample_time(&sp, now);
+        self.jerk = self.jerk_to(&sp, sampled);
         self.last = Some((sp, now));
-        self.age = 0.0;
+        self.sampled = sampled;
+        self.age = (now - sampled).as_secs_f64();
     }
 
-    /// The jerk from the last sample to `sp` arriving at `now`: zero unless both are
-    /// full trajectory samples (position, velocity and acceleration); two samples within
-    /// one millisecond (one control tick) keep the estimate they found.
-    fn jerk_to(&self, sp: &OffboardSetpoint, now: TimeUs) -> JerkEstimate {
-        let Some((last, at)) = self.last else {
+    /// The jerk from the last sample to `sp`, which is for instant `sampled`: zero unless
+    /// both are full trajectory samples (position, velocity and acceleration); two samples
+    /// within one millisecond (one control tick) keep the estimate they found.
+    fn jerk_to(&self, sp: &OffboardSetpoint, sampled: TimeUs) -> JerkEstimate {
+        let Some((last, _)) = self.last else {
             return JerkEstimate::default();
         };
         let (Some(a0), Some(a1)) = (trajectory_accel(&last), trajectory_accel(sp)) else {
             return JerkEstimate::default();
         };
-        let interval = now.0.saturating_sub(at.0) as f64 * 1e-6;
+        let interval = (sampled - self.sampled).as_secs_f64();
         if interval < MIN_JERK_INTERVAL {
             return self.jerk;
         }
@@ -354,5 +376,60 @@ mod tests {
             "{}",
             c.acceleration
         );
+    }
+
+    #[test]
+    fn stamped_samples_give_the_same_commands_however_late_each_arrives() {
+        // the cubic path streamed at 100 Hz, each sample delivered 0-7 ms late (a different
+        // lateness each). Stamped with the instant it is for, the commands stay on the path
+        // (within a micrometre: past its own interval a sample holds its acceleration);
+        // unstamped, each counts from its arrival and the commands lag by a tenth of a
+        // millimetre at this low speed, in proportion to speed at any other
+        let j = Vector3::new(3.0, 0.0, -1.0);
+        let lateness = [3_u64, 0, 7, 1, 5, 2, 6, 0, 4, 7];
+        let off_path = |stamped: bool| {
+            let mut o = OffboardState::default();
+            let mut worst = 0.0_f64;
+            let mut pending: Vec<(u64, OffboardSetpoint)> = Vec::new();
+            for tick in 0..100_u64 {
+                if tick % 10 == 0 {
+                    let sample = OffboardSetpoint {
+                        sampled_at: stamped.then_some(TimeUs(tick * 1000)),
+                        ..cubic(j, tick as f64 * 1e-3)
+                    };
+                    pending.push((tick + lateness[(tick / 10) as usize], sample));
+                }
+                let due: Vec<_> = pending.iter().filter(|(at, _)| *at == tick).collect();
+                for (_, sample) in due {
+                    o.receive(*sample, TimeUs(tick * 1000));
+                }
+                pending.retain(|(at, _)| *at != tick);
+                let Some(c) = o.command(Vector3::zeros(), 0.0, 1e-3) else {
+                    continue;
+                };
+                if tick >= 20 {
+                    let exact = cubic(j, tick as f64 * 1e-3);
+                    worst = worst.max((c.position - exact.position.unwrap()).norm());
+                }
+            }
+            worst
+        };
+        let (stamped, unstamped) = (off_path(true), off_path(false));
+        assert!(
+            stamped < 1e-6,
+            "stamped: command off the path by {stamped} m"
+        );
+        assert!(unstamped > 5e-5, "unstamped: off by only {unstamped} m");
+        // a stamp from another clock (far behind, or ahead) counts from the arrival
+        for stamp in [TimeUs(0), TimeUs(900_000)] {
+            let mut o = OffboardState::default();
+            let sp = OffboardSetpoint {
+                sampled_at: Some(stamp),
+                ..cubic(j, 0.5)
+            };
+            o.receive(sp, TimeUs(500_000));
+            let c = o.command(Vector3::zeros(), 0.0, 1e-3).unwrap();
+            assert_eq!(c.position, sp.position.unwrap(), "stamp {stamp:?}");
+        }
     }
 }

@@ -172,6 +172,7 @@ impl SitlWorld {
             bus.publish(i, &tel);
             step_plant(a, &motor, now, self.dt);
         }
+        bus.publish_time(now);
         self.time = now + self.dt_us;
         self.report_impacts();
     }

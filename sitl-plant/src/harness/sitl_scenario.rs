@@ -5,30 +5,12 @@
 
 use super::commands::CommandSource;
 use super::scenario::{CouplingChoice, FaultChoice, Scenario, TurbulenceChoice};
-use autopilot::formation::Formation;
-use autopilot::link::leader::{LeaderAction, MavCmd, TimedAction};
-use autopilot::link::leader_msgs::ParamValue;
-use nalgebra::Vector3;
+use x4_leader::{LeaderAction, MavCmd, ParamValue, ScenarioFlight, TimedAction};
 
 /// MAV_CMD_INJECT_FAILURE's unit for motors.
 const FAILURE_UNIT_MOTOR: f32 = 101.0;
 /// The only slowed-motor fraction the simulation host gives (failure type 5, "slow").
 const SLOW_MOTOR_FACTOR: f64 = 0.5;
-
-/// What the formation leader needs to fly a scenario.
-#[derive(Debug, Clone)]
-pub struct LeaderFlight {
-    /// The formation, as `x4 sim` would fly it.
-    pub formation: Formation,
-    /// Where each vehicle starts, on the ground, world NED.
-    pub starts: Vec<Vector3<f64>>,
-    /// Before arming: the steady wind and turbulence, failure injection enabled.
-    pub setup: Vec<LeaderAction>,
-    /// During the flight: gusts fired and faults injected at their times.
-    pub timeline: Vec<TimedAction>,
-    /// Scenario length, s.
-    pub duration: f64,
-}
 
 fn param(vehicle: usize, name: &str, value: ParamValue) -> LeaderAction {
     LeaderAction::Param {
@@ -39,7 +21,7 @@ fn param(vehicle: usize, name: &str, value: ParamValue) -> LeaderAction {
 }
 
 /// The flight of `scenario` with `n` vehicles, or why it cannot be flown through MAVLink.
-pub fn leader_flight(scenario: &Scenario, n: usize) -> Result<LeaderFlight, String> {
+pub fn leader_flight(scenario: &Scenario, n: usize) -> Result<ScenarioFlight, String> {
     let (source, starts) = CommandSource::new(&scenario.commands, n);
     let CommandSource::Formation(formation) = source else {
         return Err(format!(
@@ -144,7 +126,7 @@ pub fn leader_flight(scenario: &Scenario, n: usize) -> Result<LeaderFlight, Stri
     }
     // stable: the gust's parameters keep their order before its FIRE
     timeline.sort_by(|a, b| a.at.total_cmp(&b.at));
-    Ok(LeaderFlight {
+    Ok(ScenarioFlight {
         formation: *formation,
         starts,
         setup,

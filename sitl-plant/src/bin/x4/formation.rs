@@ -5,12 +5,12 @@
 use crate::CliError;
 use anyhow::Context;
 use autopilot::formation::FormationGeometry;
-use autopilot::link::leader::{LEADER_PORT, LeaderConfig, bind_leader, fly};
 use autopilot::link::signing::Signing;
 use autopilot::vehicle::TangentPlane;
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
 use std::sync::Arc;
+use x4_leader::{LEADER_PORT, LeaderClock, LeaderConfig, bind_leader, fly};
 
 /// Arguments of `x4 formation`.
 #[derive(clap::Args, Debug)]
@@ -86,12 +86,11 @@ pub fn main(args: FormationArgs) -> Result<(), CliError> {
         gcs: Some(args.gcs),
         bind: bound,
         plane: TangentPlane::default(),
-        speed: args.speed,
         rate_hz: 100.0,
+        shared_clock: false,
         geometry,
         scenario: None,
         engage: args.engage,
-        signing: Arc::new(Signing::off()),
     };
     say!(
         "x4 formation: leader sysid 250 compid 191, bound {bound}, heartbeats to {}; {} vehicles: {}",
@@ -118,7 +117,9 @@ pub fn main(args: FormationArgs) -> Result<(), CliError> {
     let _ = std::io::stdout().flush();
     let (tx, rx) = tokio::sync::watch::channel(false);
     rt.block_on(async move {
-        let leader = tokio::spawn(fly(cfg, socket, rx, |n| {
+        let clock = LeaderClock::Wall { speed: args.speed };
+        let signing = Arc::new(Signing::off());
+        let leader = tokio::spawn(fly(cfg, socket, clock, signing, rx, |n| {
             say!("{n}");
             let _ = std::io::stdout().flush();
         }));

@@ -5,7 +5,6 @@ use crate::CliError;
 use anyhow::Context;
 use autopilot::formation::FormationGeometry;
 use autopilot::link::host::bus;
-use autopilot::link::leader::{LEADER_PORT, LeaderConfig, ScenarioFlight, bind_leader, fly};
 use autopilot::link::ports::PortPlan;
 use autopilot::link::serve::{bind, serve_signed};
 use autopilot::link::signing::{Signing, clock_now, load_key};
@@ -15,13 +14,14 @@ use sitl_plant::harness::builtin;
 use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
 use sitl_plant::harness::sitl_cpu::CpuUse;
 use sitl_plant::harness::sitl_loop::{SitlReport, run_paced};
-use sitl_plant::harness::sitl_scenario::{LeaderFlight, leader_flight};
+use sitl_plant::harness::sitl_scenario::leader_flight;
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
+use x4_leader::{LEADER_PORT, LeaderClock, LeaderConfig, ScenarioFlight, bind_leader, fly};
 
 /// Arguments of `x4 sitl`.
 #[derive(clap::Args, Debug)]
@@ -183,6 +183,8 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         None => SitlWorld::new(&opts),
     };
     let (links, host) = bus(&world.initial_telemetry());
+    // the leader runs on the simulation's own clock, published by the physics thread
+    let sim_clock = host.clock();
     let stop = Arc::new(AtomicBool::new(false));
     let speed = args.speed;
     let sim_stop = stop.clone();
@@ -222,10 +224,13 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
             async move { serve_signed(&plan, sockets, links, plane, args.tlog, signing, rx).await }
         });
         {
-            let mut cfg = leader_config(&plan, flight, plane, speed, leader_at);
-            cfg.signing = signing_leader;
+            let cfg = leader_config(&plan, flight, plane, leader_at);
+            let clock = LeaderClock::Simulation {
+                clock: sim_clock,
+                speed,
+            };
             tokio::spawn(async move {
-                let r = fly(cfg, leader_socket, rx, |n| {
+                let r = fly(cfg, leader_socket, clock, signing_leader, rx, |n| {
                     println!("{n}");
                     let _ = std::io::stdout().flush();
                 })
@@ -250,7 +255,7 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
 }
 
 /// The scenario `name` (built-in or a TOML file) as the formation leader flies it.
-fn scenario_flight(name: &str, n: usize) -> Result<LeaderFlight, CliError> {
+fn scenario_flight(name: &str, n: usize) -> Result<ScenarioFlight, CliError> {
     let scenario = match builtin(name, Some(n)) {
         Some(s) => s,
         None => {
@@ -282,9 +287,8 @@ fn leader_bind(plan: &PortPlan, args: &SitlArgs) -> SocketAddr {
 /// station does; it binds a port of its own ([`leader_bind`]), never 14540+i or 14550.
 fn leader_config(
     plan: &PortPlan,
-    f: Option<LeaderFlight>,
+    flight: Option<ScenarioFlight>,
     plane: TangentPlane,
-    speed: f64,
     bind: SocketAddr,
 ) -> LeaderConfig {
     let reach = |a: SocketAddr| {
@@ -301,17 +305,11 @@ fn leader_config(
         vehicles,
         bind,
         plane,
-        speed: if speed.is_finite() { speed } else { 1.0 },
         rate_hz: 100.0,
+        shared_clock: true,
         geometry: FormationGeometry::default(),
         engage: false,
-        signing: Arc::new(Signing::off()),
-        scenario: f.map(|f| ScenarioFlight {
-            formation: f.formation,
-            setup: f.setup,
-            timeline: f.timeline,
-            duration: f.duration,
-        }),
+        scenario: flight,
     }
 }
 

@@ -1,20 +1,20 @@
 //! The commands the formation leader has asked of its vehicles, each resent until the
 //! vehicle ACKs it (or refuses it, or too many tries went unanswered), and found again by
-//! what it was for. No sockets: the leader sends what [`Requests::due`] hands back.
+//! what it was for. No sockets, no clock: the leader sends what [`Requests::due`] hands back at the time
+//! it gives.
 
 use mavlink::dialects::common::{self as mav, MavCmd};
-use std::time::{Duration, Instant};
 
-/// A command not ACKed is resent after this long.
-const RESEND: Duration = Duration::from_millis(300);
+/// A command not ACKed is resent after this long, s.
+const RESEND: f64 = 0.3;
 /// ... this many times at most.
 const MAX_TRIES: u32 = 20;
-/// An answered request is forgotten after this long.
-const KEEP: Duration = Duration::from_secs(30);
+/// An answered request is forgotten after this long, s.
+const KEEP: f64 = 30.0;
 
 /// Why a command was sent, so its outcome is found again.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Purpose {
+pub(crate) enum Purpose {
     /// DO_SET_MODE.
     Mode,
     /// Arming.
@@ -31,14 +31,15 @@ struct Pending {
     purpose: Purpose,
     command: MavCmd,
     params: [f32; 7],
-    sent: Option<Instant>,
+    /// When it was last sent (leader time, s).
+    sent: Option<f64>,
     tries: u32,
     result: Option<bool>,
 }
 
 /// Every request and its outcome.
 #[derive(Debug, Clone, Default)]
-pub(super) struct Requests(Vec<Pending>);
+pub(crate) struct Requests(Vec<Pending>);
 
 impl Requests {
     /// Asks `command` of `vehicle`; an unanswered request of the same command to the same
@@ -108,12 +109,12 @@ impl Requests {
         refused
     }
 
-    /// What to send now (first sends, and resends after [`RESEND`]); a request tried
-    /// [`MAX_TRIES`] times counts as refused.
-    pub fn due(&mut self) -> Vec<(usize, MavCmd, [f32; 7])> {
+    /// What to send at leader time `now` (first sends, and resends after [`RESEND`]); a
+    /// request tried [`MAX_TRIES`] times counts as refused.
+    pub fn due(&mut self, now: f64) -> Vec<(usize, MavCmd, [f32; 7])> {
         let mut out = Vec::new();
         for p in self.0.iter_mut() {
-            if p.result.is_some() || p.sent.is_some_and(|s| s.elapsed() < RESEND) {
+            if p.result.is_some() || p.sent.is_some_and(|s| now - s < RESEND) {
                 continue;
             }
             if p.tries >= MAX_TRIES {
@@ -121,16 +122,16 @@ impl Requests {
                 continue;
             }
             p.tries += 1;
-            p.sent = Some(Instant::now());
+            p.sent = Some(now);
             out.push((p.vehicle, p.command, p.params));
         }
         out
     }
 
-    /// Forgets answered requests older than [`KEEP`].
-    pub fn prune(&mut self) {
+    /// Forgets answered requests older than [`KEEP`] at leader time `now`.
+    pub fn prune(&mut self, now: f64) {
         self.0
-            .retain(|p| p.result.is_none() || p.sent.is_some_and(|s| s.elapsed() < KEEP));
+            .retain(|p| p.result.is_none() || p.sent.is_some_and(|s| now - s < KEEP));
     }
 }
 
@@ -156,8 +157,8 @@ mod tests {
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
             [1.0; 7],
         );
-        assert_eq!(r.due().len(), 2);
-        assert!(r.due().is_empty(), "resent before RESEND");
+        assert_eq!(r.due(1.0).len(), 2);
+        assert!(r.due(1.2).is_empty(), "resent before RESEND");
         assert_eq!(r.status(0, Purpose::Mode), Some(None));
         r.ask(0, Purpose::Mode, MavCmd::MAV_CMD_DO_SET_MODE, [2.0; 7]);
         assert!(!r.acked(

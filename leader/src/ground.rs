@@ -2,34 +2,34 @@
 //! PARAM_REQUEST_READ, PARAM_SET with the PARAM_VALUE echo, PARAM_ERROR and a STATUSTEXT
 //! naming the field on refusal) and the formation's COMMAND_LONG commands, ACKed.
 
-use super::leader_cmds::{FormCommand, parse};
-use super::leader_core::{Leader, Phase};
-use super::leader_msgs::{GCS_LINK, LEADER_SYSTEM};
-use super::leader_params::{FORM_PARAM_COUNT, FormParam, FormParamError, FormParams};
-use super::outbound::{param_value, status_text};
-use crate::formation::FormationChange;
-use crate::vehicle::{FlightMode, Severity};
+use crate::commands::{FormCommand, parse};
+use crate::messages::LEADER_SYSTEM;
+use crate::params::{FORM_PARAM_COUNT, FormParam, FormParamError, FormParams};
+use crate::state::{Leader, Phase};
+use autopilot::formation::FormationChange;
+use autopilot::link::outbound::{param_value, status_text};
+use autopilot::vehicle::{FlightMode, Severity};
 use mavlink::dialects::common::{self as mav, MavMessage};
 use std::net::SocketAddr;
-use std::time::Instant;
 
 fn name16(id: &[u8]) -> String {
     let name: Vec<u8> = id.iter().copied().take_while(|&b| b != 0).collect();
     String::from_utf8_lossy(&name).into_owned()
 }
 
-impl<R: FnMut(String)> Leader<R> {
+impl Leader {
     /// A message from a ground station at `from` (system `sys`, component `comp`).
-    pub async fn gcs_message(&mut self, from: SocketAddr, sys: u8, comp: u8, msg: MavMessage) {
+    pub(crate) fn gcs_message(&mut self, from: SocketAddr, sys: u8, comp: u8, msg: &MavMessage) {
+        let now = self.now_s();
         match self.gcs.iter_mut().find(|(a, _)| *a == from) {
-            Some(g) => g.1 = Instant::now(),
-            None => self.gcs.push((from, Instant::now())),
+            Some(g) => g.1 = now,
+            None => self.gcs.push((from, now)),
         }
         let for_us = |t: u8| t == LEADER_SYSTEM || t == 0;
         match msg {
             MavMessage::PARAM_REQUEST_LIST(p) if for_us(p.target_system) => {
                 for e in self.params.entries() {
-                    self.reply(from, &param_value(&e, FORM_PARAM_COUNT)).await;
+                    self.reply(from, &param_value(&e, FORM_PARAM_COUNT));
                 }
             }
             MavMessage::PARAM_REQUEST_READ(p) if for_us(p.target_system) => {
@@ -38,10 +38,10 @@ impl<R: FnMut(String)> Leader<R> {
                     .ok()
                     .or_else(|| FormParams::index_of(&name));
                 match index.and_then(|i| self.params.entry(i)) {
-                    Some(e) => self.reply(from, &param_value(&e, FORM_PARAM_COUNT)).await,
+                    Some(e) => self.reply(from, &param_value(&e, FORM_PARAM_COUNT)),
                     None => {
                         let why = FormParamError::DoesNotExist(name.clone());
-                        self.param_error(from, (sys, comp), &name, &why).await;
+                        self.param_error(from, (sys, comp), &name, &why);
                     }
                 }
             }
@@ -57,19 +57,19 @@ impl<R: FnMut(String)> Leader<R> {
                         if let Err(why) = self.param_changed(which, &before) {
                             self.params = before;
                             let e = FormParamError::OutOfRange(format!("{name}: {why}"));
-                            self.param_error(from, (sys, comp), &name, &e).await;
+                            self.param_error(from, (sys, comp), &name, &e);
                             return;
                         }
                         let echo = self.params.entry(usize::from(entry.index)).unwrap_or(entry);
                         let m = param_value(&echo, FORM_PARAM_COUNT);
-                        self.broadcast(from, &m).await;
+                        self.broadcast(from, &m);
                     }
-                    Err(e) => self.param_error(from, (sys, comp), &name, &e).await,
+                    Err(e) => self.param_error(from, (sys, comp), &name, &e),
                 }
             }
             MavMessage::COMMAND_LONG(c) if c.target_system == LEADER_SYSTEM => {
                 let ids = self.known_ids();
-                let result = match parse(&c, &ids) {
+                let result = match parse(c, &ids) {
                     Ok(Some(cmd)) => self.command(cmd),
                     Ok(None) => Err(None),
                     Err(why) => Err(Some(why)),
@@ -86,9 +86,9 @@ impl<R: FnMut(String)> Leader<R> {
                     target_component: comp,
                     ..Default::default()
                 });
-                self.reply(from, &ack).await;
+                self.reply(from, &ack);
                 if let Err(Some(why)) = result {
-                    self.status_text(why).await;
+                    self.status_text(why);
                 }
             }
             _ => {}
@@ -203,28 +203,21 @@ impl<R: FnMut(String)> Leader<R> {
         Ok(())
     }
 
-    async fn reply(&mut self, to: SocketAddr, msg: &MavMessage) {
-        let f = self.framer.frame(msg, GCS_LINK);
-        let _ = self.socket.send_to(&f, to).await;
+    fn reply(&mut self, to: SocketAddr, msg: &MavMessage) {
+        self.send_gcs(to, msg.clone());
     }
 
     /// `msg` to `first` and every other ground station.
-    async fn broadcast(&mut self, first: SocketAddr, msg: &MavMessage) {
-        self.reply(first, msg).await;
+    fn broadcast(&mut self, first: SocketAddr, msg: &MavMessage) {
+        self.reply(first, msg);
         for to in self.gcs_targets() {
             if to != first {
-                self.reply(to, msg).await;
+                self.reply(to, msg);
             }
         }
     }
 
-    async fn param_error(
-        &mut self,
-        to: SocketAddr,
-        target: (u8, u8),
-        name: &str,
-        why: &FormParamError,
-    ) {
+    fn param_error(&mut self, to: SocketAddr, target: (u8, u8), name: &str, why: &FormParamError) {
         let error = match why {
             FormParamError::DoesNotExist(_) => mav::MavParamError::MAV_PARAM_ERROR_DOES_NOT_EXIST,
             FormParamError::OutOfRange(_) => mav::MavParamError::MAV_PARAM_ERROR_VALUE_OUT_OF_RANGE,
@@ -236,24 +229,24 @@ impl<R: FnMut(String)> Leader<R> {
             param_id: name.into(),
             error,
         });
-        self.reply(to, &m).await;
-        self.status_text(format!("formation: {why}")).await;
+        self.reply(to, &m);
+        self.status_text(format!("formation: {why}"));
     }
 
     /// A warning STATUSTEXT from the leader to every ground station, and the console.
-    pub async fn status_text(&mut self, text: String) {
-        self.say(Severity::Warning, text).await;
+    pub fn status_text(&mut self, text: String) {
+        self.say(Severity::Warning, text);
     }
 
     /// An informational STATUSTEXT, likewise.
-    pub async fn say(&mut self, severity: Severity, text: String) {
+    pub fn say(&mut self, severity: Severity, text: String) {
         self.text_id = self.text_id.wrapping_add(1);
         let msgs = status_text(severity, &text, self.text_id);
         for to in self.gcs_targets() {
             for m in &msgs {
-                self.reply(to, m).await;
+                self.reply(to, m);
             }
         }
-        (self.report)(format!("formation leader: {text}"));
+        self.report(format!("formation leader: {text}"));
     }
 }

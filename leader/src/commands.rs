@@ -2,7 +2,7 @@
 //! user range MAV_CMD_USER_1..5 (31010-31014), read without sockets: a ground station
 //! engages and disengages the formation, reassigns its leader, adds and removes vehicles.
 
-use super::leader_params::list;
+use crate::params::list;
 use mavlink::dialects::common::{self as mav, MavCmd};
 
 /// What a ground station asks of the formation.

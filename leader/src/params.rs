@@ -3,8 +3,8 @@
 //! ground station with PX4's parameter protocol and PX4's bytewise INT32 encoding. Pure:
 //! the leader's shell turns an accepted set into a formation event or an engage.
 
-use crate::formation::{Avoidance, FormationGeometry};
-use crate::vehicle::{ParamEntry, ParamKind};
+use autopilot::formation::{Avoidance, FormationGeometry};
+use autopilot::vehicle::{ParamEntry, ParamKind};
 
 /// Shortest spacing FORM_D accepts, m (a little over two rotor spans of the X-4).
 pub const MIN_SPACING: f64 = 1.0;
@@ -196,7 +196,7 @@ pub fn list(ids: &[u8]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vehicle::{MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32};
+    use autopilot::vehicle::{MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32};
 
     fn params() -> FormParams {
         FormParams {

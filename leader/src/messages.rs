@@ -3,17 +3,16 @@
 //! what it takes from a vehicle's telemetry (the local frame's place in the shared world).
 //! Kept apart from the async shell so every conversion is unit-tested.
 
-use super::frames::{encode, raw_v2};
-use super::outbound::f32s;
-use super::signing::{Signing, clock_now};
-use crate::formation::Reference;
-use crate::vehicle::{Geodetic, TangentPlane};
+use autopilot::formation::Reference;
+use autopilot::link::frames::{encode, raw_v2};
+use autopilot::link::outbound::f32s;
+use autopilot::link::signing::{Signing, clock_now};
+use autopilot::vehicle::{Geodetic, TangentPlane};
 use mavlink::dialects::common::{self as mav, MavMessage};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
-/// The formation leader's MAVLink system id (DESIGN.md §5).
-pub const LEADER_SYSTEM: u8 = 250;
+pub use autopilot::link::heartbeats::LEADER_SYSTEM;
 /// The formation leader's MAVLink component id (191, MAV_COMP_ID_ONBOARD_COMPUTER).
 pub const LEADER_COMPONENT: u8 = 191;
 /// PX4's autopilot component, the one the vehicles answer as.
@@ -144,12 +143,12 @@ pub fn param_set(system: u8, name: &str, value: ParamValue) -> MavMessage {
 fn within_follower_limits(v: Vector3<f64>) -> Vector3<f64> {
     const MARGIN: f64 = 0.98;
     let h = v.xy().norm();
-    let scale = if h > MARGIN * crate::vehicle::MAX_SPEED {
-        MARGIN * crate::vehicle::MAX_SPEED / h
+    let scale = if h > MARGIN * autopilot::vehicle::MAX_SPEED {
+        MARGIN * autopilot::vehicle::MAX_SPEED / h
     } else {
         1.0
     };
-    let climb = MARGIN * crate::vehicle::MAX_CLIMB;
+    let climb = MARGIN * autopilot::vehicle::MAX_CLIMB;
     Vector3::new(v.x * scale, v.y * scale, v.z.clamp(-climb, climb))
 }
 
@@ -277,9 +276,9 @@ mod tests {
             panic!("a setpoint")
         };
         let h = f64::from(s.vx).hypot(f64::from(s.vy));
-        assert!(h <= crate::vehicle::MAX_SPEED && h > 0.97 * crate::vehicle::MAX_SPEED);
+        assert!(h <= autopilot::vehicle::MAX_SPEED && h > 0.97 * autopilot::vehicle::MAX_SPEED);
         assert!((f64::from(s.vy) / f64::from(s.vx) - 1.8 / 4.8).abs() < 1e-6);
-        assert!(f64::from(s.vz).abs() <= crate::vehicle::MAX_CLIMB);
+        assert!(f64::from(s.vz).abs() <= autopilot::vehicle::MAX_CLIMB);
     }
 
     #[test]
@@ -307,7 +306,7 @@ mod tests {
     /// it is dropped, and the leader drops a vehicle's unsigned telemetry.
     #[test]
     fn a_signed_leader_frame_verifies_with_the_vehicles_verifier() {
-        use crate::link::inbound::{Decoded, decode_datagram_with};
+        use autopilot::link::inbound::{Decoded, decode_datagram_with};
         let keyed = |k: u8| {
             let s = Signing::off();
             s.set_key([k; 32], clock_now());

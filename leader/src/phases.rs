@@ -4,14 +4,14 @@
 //! vehicle wherever it is flown), changes in flight as [`Formation`] events, and the hold
 //! at the end.
 
-use super::leader_core::{Leader, Phase, Purpose};
-use super::leader_msgs::setpoint;
-use super::leader_params::FormParams;
-use crate::formation::{
+use crate::messages::setpoint;
+use crate::params::FormParams;
+use crate::state::{Leader, Phase, Purpose};
+use autopilot::formation::{
     Formation, FormationChange, FormationEvent, FormationPlan, LeaderPath, StartSchedule,
     VehicleFix, reassign,
 };
-use crate::vehicle::FlightMode;
+use autopilot::vehicle::FlightMode;
 use mavlink::dialects::common as mav;
 use nalgebra::Vector3;
 
@@ -51,11 +51,11 @@ fn relative(fixes: &mut [VehicleFix], frame: &VehicleFix) {
     }
 }
 
-impl<R: FnMut(String)> Leader<R> {
+impl Leader {
     /// Formation time now, if flying.
     pub fn formation_time(&self) -> Option<f64> {
         match self.phase {
-            Phase::Flying { t0 } => self.now().map(|now| now - t0),
+            Phase::Flying { t0 } => Some(self.now_s() - t0),
             _ => None,
         }
     }
@@ -84,7 +84,7 @@ impl<R: FnMut(String)> Leader<R> {
 
     /// Streams every streamed vehicle its reference at formation time `t`; with `nudge`, a
     /// climb-rate wish of [`LIFT_NUDGE`] on top (before scenario time 0).
-    async fn stream(&mut self, t: f64, nudge: bool) {
+    fn stream(&mut self, t: f64, nudge: bool) {
         if self.fixes.len() != self.peers.len() {
             return;
         }
@@ -116,7 +116,7 @@ impl<R: FnMut(String)> Leader<R> {
                 r.velocity.z = r.velocity.z.min(-LIFT_NUDGE);
             }
         }
-        let boot_ms = (self.now().unwrap_or(0.0) * 1e3).max(0.0) as u32;
+        let now = self.now_s();
         for i in 0..self.refs.len() {
             let (Some(true), Some(origin), Some(r), Some(&sys)) = (
                 self.streamed.get(i).copied(),
@@ -126,8 +126,13 @@ impl<R: FnMut(String)> Leader<R> {
             ) else {
                 continue;
             };
+            // stamped with the instant it is for on the vehicle's own clock (0, unstamped,
+            // while that clock is not known): the vehicle evaluates it at its step time
+            let boot_ms = self.vehicle_time(i, now).map_or(0, |v| {
+                (v * 1e3).round().clamp(0.0, f64::from(u32::MAX)) as u32
+            });
             let msg = setpoint(sys, boot_ms, &r, 0.0, &origin);
-            self.send(i, &msg).await;
+            self.send(i, msg);
         }
     }
 
@@ -181,7 +186,7 @@ impl<R: FnMut(String)> Leader<R> {
         }
         self.params.enabled = true;
         self.phase = Phase::Launch;
-        (self.report)(format!(
+        self.report(format!(
             "formation leader: engaging {} of {} vehicles, vehicle {} leading",
             self.members.iter().filter(|&&m| m).count(),
             self.members.len(),
@@ -201,24 +206,25 @@ impl<R: FnMut(String)> Leader<R> {
         }
         self.params.enabled = false;
         self.phase = Phase::Holding;
-        (self.report)("formation leader: disengaged, every streamed vehicle holds".into());
+        self.report("formation leader: disengaged, every streamed vehicle holds".into());
     }
 
-    pub async fn tick(&mut self) {
-        let Some(now) = self.now() else { return };
+    /// One tick of the phase machine at the leader time of the call.
+    pub(crate) fn step_phase(&mut self) {
+        let now = self.now_s();
         let have = self.world_fixes();
         match self.phase {
             Phase::Idle => {}
             Phase::Setup => {
                 if have {
-                    (self.report)("formation leader: every vehicle seen, engaging".into());
+                    self.report("formation leader: every vehicle seen, engaging".into());
                     let setup = self
                         .scenario
                         .as_mut()
                         .map(|s| std::mem::take(&mut s.setup))
                         .unwrap_or_default();
                     for a in setup {
-                        self.act(&a).await;
+                        self.act(&a);
                     }
                     self.formation = self.scenario.as_ref().map(|s| s.formation.clone());
                     self.streamed.fill(true);
@@ -228,7 +234,7 @@ impl<R: FnMut(String)> Leader<R> {
                     self.phase = Phase::Engaging;
                 }
             }
-            Phase::Engaging => self.engaging(now).await,
+            Phase::Engaging => self.engaging(now),
             Phase::Launch => {
                 let mut all = true;
                 for i in 0..self.members.len() {
@@ -245,27 +251,26 @@ impl<R: FnMut(String)> Leader<R> {
                             let sys = self.cfg.system_ids.get(i).copied().unwrap_or(0);
                             self.status_text(format!(
                                 "formation: vehicle {sys} did not arm or take off, left out"
-                            ))
-                            .await;
+                            ));
                             if let Some(m) = self.members.get_mut(i) {
                                 *m = false;
                             }
                         }
                     }
                 }
-                self.drive().await;
-                if all && have && self.start_free(now).await {
+                self.drive();
+                if all && have && self.start_free(now) {
                     let text = format!(
                         "formation: engaged, leader {}, {} followers",
                         self.params.leader,
                         self.streamed.iter().filter(|&&s| s).count()
                     );
-                    self.say(crate::vehicle::Severity::Info, text).await;
+                    self.say(autopilot::vehicle::Severity::Info, text);
                 }
             }
-            Phase::Flying { t0 } => self.flying(now, t0, have).await,
+            Phase::Flying { t0 } => self.flying(now, t0, have),
             Phase::Holding => {
-                self.drive().await;
+                self.drive();
                 if self.cmds.settled(Purpose::Mode) {
                     self.streamed.fill(false);
                     self.joining.fill(false);
@@ -277,8 +282,8 @@ impl<R: FnMut(String)> Leader<R> {
         }
     }
 
-    async fn engaging(&mut self, now: f64) {
-        self.stream(0.0, true).await;
+    fn engaging(&mut self, now: f64) {
+        self.stream(0.0, true);
         for i in 0..self.streamed.len() {
             if self.status(i, Purpose::Mode) == Some(Some(true))
                 && self.status(i, Purpose::Arm).is_none()
@@ -291,7 +296,7 @@ impl<R: FnMut(String)> Leader<R> {
                 );
             }
         }
-        self.drive().await;
+        self.drive();
         let n = self.cfg.vehicles.len();
         // scenario time 0: every vehicle armed with its motors spooled up and its
         // controller in charge (IN_AIR in OFFBOARD), the state `x4 sim` starts in
@@ -301,8 +306,9 @@ impl<R: FnMut(String)> Leader<R> {
             .all(|p| p.landed == Some(mav::MavLandedState::MAV_LANDED_STATE_IN_AIR));
         let armed = (0..n).all(|i| self.status(i, Purpose::Arm) == Some(Some(true)));
         if armed && spooled {
-            (self.report)(format!(
-                "formation leader: {n} vehicles armed in OFFBOARD, scenario time 0 = vehicle time {now:.3} s"
+            let vehicle = self.vehicle_time(0, now).unwrap_or(now);
+            self.report(format!(
+                "formation leader: {n} vehicles armed in OFFBOARD, scenario time 0 = vehicle time {vehicle:.3} s"
             ));
             self.phase = Phase::Flying { t0: now };
         }
@@ -326,7 +332,7 @@ impl<R: FnMut(String)> Leader<R> {
     /// start, in the leader vehicle's moving frame); the leader vehicle is left to whoever
     /// flies it (put in Hold if the leader streamed it so far), the others are streamed.
     /// `false` until every vehicle has a fix.
-    pub async fn start_free(&mut self, now: f64) -> bool {
+    pub fn start_free(&mut self, now: f64) -> bool {
         if !self.world_fixes() {
             return false;
         }
@@ -351,7 +357,7 @@ impl<R: FnMut(String)> Leader<R> {
         self.phase = Phase::Flying { t0: now };
         self.world_fixes();
         // first setpoints before OFFBOARD is asked, as PX4 requires
-        self.stream(0.0, false).await;
+        self.stream(0.0, false);
         for &i in order.iter().skip(1) {
             if was.get(i) != Some(&true) {
                 self.request_mode(i, FlightMode::Offboard);
@@ -360,14 +366,14 @@ impl<R: FnMut(String)> Leader<R> {
         if was.get(leader) == Some(&true) {
             self.request_mode(leader, FlightMode::Hold);
         }
-        self.drive().await;
+        self.drive();
         true
     }
 
-    async fn flying(&mut self, now: f64, t0: f64, have: bool) {
+    fn flying(&mut self, now: f64, t0: f64, have: bool) {
         if self.restart {
             // a new leader for a formation around a free leader vehicle
-            self.restart = !self.start_free(now).await;
+            self.restart = !self.start_free(now);
             return;
         }
         let t = now - t0;
@@ -381,21 +387,21 @@ impl<R: FnMut(String)> Leader<R> {
                 if a.at > t {
                     break;
                 }
-                self.act(&a.action).await;
+                self.act(&a.action);
                 self.next_action += 1;
             }
         }
         self.join_step(t);
         if have {
-            self.stream(t, false).await;
+            self.stream(t, false);
         }
-        self.drive().await;
+        self.drive();
         let over = self
             .scenario
             .as_ref()
             .is_some_and(|s| !self.free && t >= s.duration);
         if over {
-            (self.report)("formation leader: scenario over, every vehicle holds".into());
+            self.report("formation leader: scenario over, every vehicle holds".into());
             self.scenario = None;
             self.disengage();
         }
@@ -447,7 +453,7 @@ impl<R: FnMut(String)> Leader<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::formation::{FormationGeometry, SlotIndex};
+    use autopilot::formation::{FormationGeometry, SlotIndex};
     use nalgebra::Vector3;
 
     #[test]
