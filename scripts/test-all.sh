@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Everything a contributor must keep green, in one command (README, "Test it").
-# Rust: format, lints, unit and integration tests. Python: the pytest end-to-end suite in
-# gcs-scripts/, from a virtual environment made from gcs-scripts/requirements.txt.
+# Rust: format, lints, unit and integration tests, the core without default features, docs.
+# Python: the pytest end-to-end suite in gcs-scripts/, from a virtual environment made from
+# gcs-scripts/requirements.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo fmt --all --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
+# The flight core embeds without the link's async stack, and every crate's docs build clean.
+cargo check -p autopilot --no-default-features
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace
 
 # The end-to-end suite drives the release binary, as a user would.
 cargo build --release -p sitl-plant --bin x4

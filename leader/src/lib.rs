@@ -2,7 +2,7 @@
 //! component 191, an onboard controller) that flies a formation of PX4-compatible vehicles
 //! by reaching each one as a peer over its GCS socket, like any ground station. It reads
 //! their telemetry, puts every vehicle in the shared world frame, runs the pure
-//! [`Formation`](autopilot::formation::Formation) each tick and streams each vehicle its
+//! [`Formation`] each tick and streams each vehicle its
 //! setpoint in its own local frame. Ground stations reach it on its own socket: its FORM_*
 //! parameters and its commands engage, disengage and reshape the formation
 //! (docs/formation-leader.md). In PX4's terms it is an offboard application, not part of any

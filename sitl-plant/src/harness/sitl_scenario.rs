@@ -1,5 +1,5 @@
 //! A scenario as the formation leader flies it over MAVLink (`x4 sitl --scenario`): the
-//! same pure [`Formation`] as `x4 sim`, and the scenario's wind and faults turned into the
+//! same pure [`Formation`](autopilot::formation::Formation) as `x4 sim`, and the scenario's wind and faults turned into the
 //! parameter sets and MAV_CMD_INJECT_FAILURE commands a ground station would send, so the
 //! physics changes only through the vehicles' own MAVLink surface.
 
