@@ -15,6 +15,7 @@ pub mod sitl_host;
 pub mod sitl_loop;
 pub mod sitl_pacing;
 pub mod sitl_scenario;
+pub mod swarm;
 pub mod sweep;
 pub mod world;
 

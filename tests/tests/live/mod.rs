@@ -1,17 +1,17 @@
-//! A whole `x4 sitl` inside a test: the paced SITL loop on its own thread and every vehicle's
-//! MAVLink endpoints on a two-thread tokio runtime, as the binary runs them, on free
+//! A whole `x4 sitl` inside a test: the [`Swarm`] the binary starts (the paced SITL loop on
+//! its own thread, every vehicle's MAVLink endpoints on a two-thread tokio runtime) on free
 //! 127.0.0.1 ports; and a ground station on a plain UDP socket that counts what it hears.
 
 #![allow(dead_code)]
 
 use autopilot::link::frames::encode;
-use autopilot::link::host::bus;
 use autopilot::link::ports::PortPlan;
-use autopilot::link::serve::{bind, serve};
+use autopilot::link::signing::Signing;
 use mavlink::dialects::common::{self as mav, MavMessage};
 use mavlink::{MavlinkReader, Message};
-use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
-use sitl_plant::harness::sitl_loop::{LoopStats, SitlReport, run_paced};
+use sitl_plant::harness::sitl::SitlOptions;
+use sitl_plant::harness::sitl_loop::{LoopStats, SitlReport};
+use sitl_plant::harness::swarm::{Swarm, SwarmConfig};
 use std::collections::HashMap;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -21,10 +21,7 @@ use std::time::{Duration, Instant};
 /// A running swarm.
 pub struct Live {
     pub plan: PortPlan,
-    rt: tokio::runtime::Runtime,
-    stop: Arc<AtomicBool>,
-    shutdown: tokio::sync::watch::Sender<bool>,
-    physics: Option<std::thread::JoinHandle<()>>,
+    swarm: Swarm,
     stats: mpsc::Receiver<LoopStats>,
     /// Achieved real-time factor of each 1 s report window.
     pub windows: Arc<Mutex<Vec<f64>>>,
@@ -35,65 +32,54 @@ fn localhost() -> IpAddr {
 }
 
 impl Live {
-    /// `n` vehicles at `speed` × real time, on the first free block of ports.
+    /// `n` vehicles at `speed` × real time, on the first free block of ports, assembled as
+    /// `x4 sitl` assembles them (no formation leader, no signing).
     pub fn start(n: usize, speed: f64) -> Live {
-        let rt = tokio::runtime::Builder::new_multi_thread()
-            .worker_threads(2)
-            .enable_all()
-            .build()
-            .unwrap();
         let seed = u64::from(std::process::id());
-        let (plan, sockets) = (0..200)
+        let windows = Arc::new(Mutex::new(Vec::new()));
+        let (tx, stats) = mpsc::channel();
+        let (plan, swarm) = (0..200)
             .find_map(|k| {
                 let offset = 20_000 + ((seed * 7 + k * 611) % 20_000) as u16;
                 let plan = PortPlan::new(n, offset, localhost(), localhost()).ok()?;
                 // the ground station binds the push port: it must be free too
                 UdpSocket::bind(plan.vehicles[0].gcs_push).ok()?;
-                let s = rt.block_on(bind(&plan)).ok()?;
-                Some((plan, s))
+                let cfg = SwarmConfig {
+                    plan: plan.clone(),
+                    world: SitlOptions {
+                        vehicles: n,
+                        ..SitlOptions::default()
+                    },
+                    starts: None,
+                    speed,
+                    report_every: Duration::from_secs(1),
+                    tlog: None,
+                    signing: Arc::new(Signing::off()),
+                    leader: None,
+                };
+                let (w, tx) = (windows.clone(), tx.clone());
+                let report = move |r| match r {
+                    SitlReport::Stopped(st) => {
+                        let _ = tx.send(st);
+                    }
+                    SitlReport::Rate { rtf, .. } => w.lock().unwrap().push(rtf),
+                    SitlReport::Note(_) => {}
+                };
+                let swarm = Swarm::start(cfg, report, |_| {}).ok()?;
+                Some((plan, swarm))
             })
             .expect("a free block of ports");
-        let mut world = SitlWorld::new(&SitlOptions {
-            vehicles: n,
-            ..SitlOptions::default()
-        });
-        let (links, host) = bus(&world.initial_telemetry());
-        let stop = Arc::new(AtomicBool::new(false));
-        let (tx, stats) = mpsc::channel();
-        let windows = Arc::new(Mutex::new(Vec::new()));
-        let w = windows.clone();
-        let s = stop.clone();
-        let physics = std::thread::spawn(move || {
-            run_paced(world, host, speed, s, Duration::from_secs(1), |r| match r {
-                SitlReport::Stopped(st) => {
-                    let _ = tx.send(st);
-                }
-                SitlReport::Rate { rtf, .. } => w.lock().unwrap().push(rtf),
-                SitlReport::Note(_) => {}
-            });
-        });
-        let (shutdown, rx) = tokio::sync::watch::channel(false);
-        let p = plan.clone();
-        let plane = SitlOptions::default().plane;
-        rt.spawn(async move { serve(&p, sockets, links, plane, None, rx).await });
         Live {
             plan,
-            rt,
-            stop,
-            shutdown,
-            physics: Some(physics),
+            swarm,
             stats,
             windows,
         }
     }
 
     /// Stops everything; the loop's totals.
-    pub fn stop(mut self) -> LoopStats {
-        self.stop.store(true, Ordering::Relaxed);
-        let _ = self.shutdown.send(true);
-        if let Some(p) = self.physics.take() {
-            p.join().unwrap();
-        }
+    pub fn stop(self) -> LoopStats {
+        self.swarm.stop().unwrap();
         self.stats.recv_timeout(Duration::from_secs(5)).unwrap()
     }
 }

@@ -4,24 +4,22 @@
 use crate::CliError;
 use anyhow::Context;
 use autopilot::formation::FormationGeometry;
-use autopilot::link::host::bus;
 use autopilot::link::ports::PortPlan;
-use autopilot::link::serve::{bind, serve_signed};
 use autopilot::link::signing::{Signing, clock_now, load_key};
 use autopilot::vehicle::TangentPlane;
 use sitl_plant::harness::Scenario;
 use sitl_plant::harness::builtin;
-use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
+use sitl_plant::harness::sitl::SitlOptions;
 use sitl_plant::harness::sitl_cpu::CpuUse;
-use sitl_plant::harness::sitl_loop::{SitlReport, run_paced};
+use sitl_plant::harness::sitl_loop::SitlReport;
 use sitl_plant::harness::sitl_scenario::leader_flight;
+use sitl_plant::harness::swarm::{Swarm, SwarmConfig, SwarmError};
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
-use x4_leader::{LEADER_PORT, LeaderClock, LeaderConfig, ScenarioFlight, bind_leader, fly};
+use x4_leader::{LEADER_PORT, LeaderConfig, ScenarioFlight};
 
 /// Arguments of `x4 sitl`.
 #[derive(clap::Args, Debug)]
@@ -159,99 +157,85 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.tlog {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .context("starting the network runtime")?;
-    let sockets = rt.block_on(bind(&plan)).map_err(CliError::usage)?;
-    let leader_at = leader_bind(&plan, &args);
-    let leader_socket = rt
-        .block_on(bind_leader(leader_at))
-        .map_err(CliError::usage)?;
-    let opts = SitlOptions {
-        vehicles: plan.vehicles.len(),
-        seed: args.seed,
-        ..SitlOptions::default()
-    };
     let flight = match &args.scenario {
         Some(name) => Some(scenario_flight(name, plan.vehicles.len())?),
         None => None,
     };
-    let mut world = match &flight {
-        Some(f) => SitlWorld::new_at(&opts, &f.starts),
-        None => SitlWorld::new(&opts),
+    let world = SitlOptions {
+        vehicles: plan.vehicles.len(),
+        seed: args.seed,
+        ..SitlOptions::default()
     };
-    let (links, host) = bus(&world.initial_telemetry());
-    // the leader runs on the simulation's own clock, published by the physics thread
-    let sim_clock = host.clock();
-    let stop = Arc::new(AtomicBool::new(false));
-    let speed = args.speed;
-    let sim_stop = stop.clone();
-    let sim = std::thread::Builder::new()
-        .name("sitl-physics".into())
-        .spawn(move || {
-            run_paced(world, host, speed, sim_stop, Duration::from_secs(5), |r| match r {
-                SitlReport::Rate { sim, rtf, target, slips, late, cpu, .. } => {
-                    let cpu = CpuUse::describe(cpu);
-                    println!("sim t = {sim:.1} s, real-time factor {rtf:.2} (target {target}), {slips} slips, {late} late steps, {cpu}");
-                    let _ = std::io::stdout().flush();
-                }
-                SitlReport::Note(n) => println!("{n}"),
-                SitlReport::Stopped(s) => println!(
-                    "physics: {} steps, {} late ({:.3} %), {} slips, {:.1} s simulated in {:.1} s, {}",
-                    s.steps,
-                    s.late,
-                    100.0 * s.late_fraction(),
-                    s.slips,
-                    s.sim,
-                    s.wall,
-                    CpuUse::describe(s.cpu)
-                ),
-            });
-        })
-        .context("starting the physics thread")?;
+    let leader_at = leader_bind(&plan, &args);
+    let cfg = SwarmConfig {
+        starts: flight.as_ref().map(|f| f.starts.clone()),
+        leader: Some((
+            leader_config(&plan, flight, world.plane, leader_at),
+            leader_at,
+        )),
+        plan: plan.clone(),
+        world,
+        speed: args.speed,
+        report_every: Duration::from_secs(5),
+        tlog: args.tlog.clone(),
+        signing,
+    };
+    let swarm = Swarm::start(cfg, print_physics, |line| {
+        println!("{line}");
+        flush_stdout();
+    })
+    .map_err(|e| match e {
+        SwarmError::Bind(_) => CliError::usage(anyhow::anyhow!(e)),
+        SwarmError::Start(_) => CliError::from(anyhow::anyhow!(e)),
+    })?;
     print!("{}", table(&plan, &args));
     println!("ready: Ctrl-C to stop");
-    let _ = std::io::stdout().flush();
-    let (tx, rx) = tokio::sync::watch::channel(false);
-    let plane = opts.plane;
-    let signing_leader = signing.clone();
-    let served = rt.block_on(async {
-        let server = tokio::spawn({
-            let plan = plan.clone();
-            let rx = rx.clone();
-            async move { serve_signed(&plan, sockets, links, plane, args.tlog, signing, rx).await }
-        });
-        {
-            let cfg = leader_config(&plan, flight, plane, leader_at);
-            let clock = LeaderClock::Simulation {
-                clock: sim_clock,
-                speed,
-            };
-            tokio::spawn(async move {
-                let r = fly(cfg, leader_socket, clock, signing_leader, rx, |n| {
-                    println!("{n}");
-                    let _ = std::io::stdout().flush();
-                })
-                .await;
-                if let Err(e) = r {
-                    eprintln!("{e}");
-                }
-            });
-        }
-        wait_for_signal().await;
-        let _ = tx.send(true);
-        server.await
-    });
-    stop.store(true, Ordering::Relaxed);
-    let _ = sim.join();
+    flush_stdout();
+    swarm.block_on(wait_for_signal());
+    let served = swarm.stop();
     println!("stopped");
-    match served {
-        Ok(r) => r.context("serving MAVLink")?,
-        Err(e) => return Err(anyhow::anyhow!("network task failed: {e}").into()),
-    }
+    served.context("serving MAVLink")?;
     Ok(())
+}
+
+/// Flushes the console: the start-up table and the reports are read line by line by
+/// scripts, which must not wait for a buffer to fill.
+fn flush_stdout() {
+    if let Err(e) = std::io::stdout().flush() {
+        tracing::debug!("stdout: {e}");
+    }
+}
+
+/// One report of the physics thread, on the console.
+fn print_physics(r: SitlReport) {
+    match r {
+        SitlReport::Rate {
+            sim,
+            rtf,
+            target,
+            slips,
+            late,
+            cpu,
+            ..
+        } => {
+            let cpu = CpuUse::describe(cpu);
+            println!(
+                "sim t = {sim:.1} s, real-time factor {rtf:.2} (target {target}), {slips} slips, {late} late steps, {cpu}"
+            );
+            flush_stdout();
+        }
+        SitlReport::Note(n) => println!("{n}"),
+        SitlReport::Stopped(s) => println!(
+            "physics: {} steps, {} late ({:.3} %), {} slips, {:.1} s simulated in {:.1} s, {}",
+            s.steps,
+            s.late,
+            100.0 * s.late_fraction(),
+            s.slips,
+            s.sim,
+            s.wall,
+            CpuUse::describe(s.cpu)
+        ),
+    }
 }
 
 /// The scenario `name` (built-in or a TOML file) as the formation leader flies it.
