@@ -9,13 +9,6 @@ pub mod metrics;
 pub mod run;
 pub mod scenario;
 pub mod sitl;
-pub mod sitl_contact;
-pub mod sitl_cpu;
-pub mod sitl_host;
-pub mod sitl_loop;
-pub mod sitl_pacing;
-pub mod sitl_scenario;
-pub mod swarm;
 pub mod sweep;
 pub mod world;
 

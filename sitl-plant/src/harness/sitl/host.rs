@@ -2,7 +2,7 @@
 //! and MAV_CMD_INJECT_FAILURE, applied to the physics (wind field, fault schedule) at a step
 //! boundary. The flight controller never sees these: it meets the wind and the fault.
 
-use super::world::SimAgent;
+use crate::harness::world::SimAgent;
 use crate::physics::{Fault, FaultKind, FaultSchedule, GustPulse, Turbulence, TurbulenceIntensity};
 use autopilot::hal::{ROTOR_COUNT, TimeUs};
 use autopilot::vehicle::{HostRequest, ParamDef};

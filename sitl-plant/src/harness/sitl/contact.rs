@@ -8,7 +8,7 @@
 //! that a vehicle passing right over another counts too. A pair is reported again only
 //! after it has separated.
 
-use super::world::SimAgent;
+use crate::harness::world::SimAgent;
 use autopilot::vehicle::Impact;
 use std::collections::HashSet;
 

@@ -2,10 +2,21 @@
 //! ([`SimAgent`]), stepped in lockstep. Commands from the network are applied only at step
 //! boundaries and telemetry is published after every step, through the link's [`HostBus`];
 //! nothing here waits on the network, so the network never stalls the physics.
+//!
+//! Around the world: [`swarm::Swarm`] assembles a whole `x4 sitl` (the world paced on its
+//! own thread by [`paced_loop::run_paced`] and [`pacer::Pacer`], the vehicles' endpoints,
+//! the formation leader flying a [`leader_flight`]); [`host`] applies the vehicles' opaque
+//! simulation requests, [`contact`] sees crashes, [`cpu`] measures the physics thread.
+
+pub mod contact;
+pub mod cpu;
+pub mod host;
+pub mod leader_flight;
+pub mod paced_loop;
+pub mod pacer;
+pub mod swarm;
 
 use super::builtin;
-use super::sitl_contact::ContactWatch;
-use super::sitl_host::{HostState, host_params};
 use super::world::SimAgent;
 use crate::physics::{FaultSchedule, SimVehicle, WindField};
 use autopilot::control::{AirframeModel, ControllerKind, Tuning};
@@ -13,6 +24,8 @@ use autopilot::formation::{FormationGeometry, FormationPlan};
 use autopilot::hal::{MotorCommand, TimeUs};
 use autopilot::link::host::{HostBus, Outgoing};
 use autopilot::vehicle::{Impact, TangentPlane, Telemetry, Vehicle, VehicleConfig, VehicleEvent};
+use contact::ContactWatch;
+use host::{HostState, host_params};
 use nalgebra::Vector3;
 
 /// How the swarm is built.

@@ -1,8 +1,8 @@
 //! The SITL loop on its own thread: step, pace, report, until told to stop.
 
-use super::sitl::SitlWorld;
-use super::sitl_cpu::{CpuMeter, CpuUse};
-use super::sitl_pacing::Pacer;
+use super::SitlWorld;
+use super::cpu::{CpuMeter, CpuUse};
+use super::pacer::Pacer;
 use autopilot::link::host::HostBus;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -3,8 +3,8 @@
 //! formation leader on the simulation's clock beside them. The `x4 sitl` binary and the
 //! tests that need real sockets start the same [`Swarm`].
 
-use super::sitl::{SitlOptions, SitlWorld};
-use super::sitl_loop::{SitlReport, run_paced};
+use super::paced_loop::{SitlReport, run_paced};
+use super::{SitlOptions, SitlWorld};
 use autopilot::link::host::bus;
 use autopilot::link::ports::PortPlan;
 use autopilot::link::serve::{bind, serve_signed};
