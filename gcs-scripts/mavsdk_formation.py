@@ -1,5 +1,5 @@
 """Fly the formation's leader vehicle through a 4-waypoint mission with MAVSDK while the
-followers keep their slots (issue 6).
+followers keep their slots.
 
     cargo run --release -- sitl --vehicles 3 &
     gcs-scripts/.venv/bin/python gcs-scripts/mavsdk_formation.py --vehicles 3

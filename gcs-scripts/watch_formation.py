@@ -1,5 +1,5 @@
 """Watch a formation from the ground-station port: every vehicle's mode and position, and
-the pairwise separations, once a second (issue 6).
+the pairwise separations, once a second.
 
     cargo run --release -- sitl --vehicles 3 --scenario paper &
     gcs-scripts/.venv/bin/python gcs-scripts/watch_formation.py --plot flight.png

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Link delay of an offboard setpoint: from its send on a vehicle's GCS port (the formation
-leader's path) to the vehicle step that applies it, measured against `x4 sitl` (issue 6).
+leader's path) to the vehicle step that applies it, measured against `x4 sitl`.
 
 The probe stands where the formation leader stands: it sends SET_POSITION_TARGET_LOCAL_NED
 to vehicle 1's GCS port (18570) while the vehicle hovers in OFFBOARD, each setpoint 1 cm

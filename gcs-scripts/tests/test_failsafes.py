@@ -1,4 +1,4 @@
-"""Issue 7, "Link loss and safety", end to end with pymavlink at --speed 5: a vehicle hovering
+"""Link loss and safety, end to end with pymavlink at --speed 5: a vehicle hovering
 at 2.5 m refuses a reposition beyond its geofence (COMMAND_ACK DENIED, STATUSTEXT naming
 GF_MAX_HOR_DIST), and when its ground station stops heartbeating for COM_DL_LOSS_T (5 s of
 simulated time) it flies NAV_DLL_ACT = 2: RTL, HEARTBEAT system_status CRITICAL, and a

@@ -1,4 +1,4 @@
-"""The formation leader's command surface (issue 6), end to end with pymavlink.
+"""The formation leader's command surface, end to end with pymavlink.
 
 - Its FORM_* parameters are listed, read and set on its own port (14530 + offset); a value
   out of range gets PARAM_ERROR and a STATUSTEXT naming the parameter.

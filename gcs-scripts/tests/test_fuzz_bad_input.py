@@ -1,4 +1,4 @@
-"""Issue 7, "Bad input", end to end over UDP with pymavlink: a hovering vehicle is sent garbage
+"""Bad input, end to end over UDP with pymavlink: a hovering vehicle is sent garbage
 datagrams, bad-CRC frames, NaN and 1e9 setpoints, commands and parameters beyond its limits.
 Every refusal is a COMMAND_ACK DENIED or a PARAM_ERROR plus a STATUSTEXT naming the field; the
 vehicle stays within 0.2 m of its hover, keeps its heartbeat and its mode, and lands on a

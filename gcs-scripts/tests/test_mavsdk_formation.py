@@ -1,7 +1,7 @@
-"""mavsdk_formation.py against `x4 sitl --vehicles 3` (issue 6): MAVSDK flies the leader
+"""mavsdk_formation.py against `x4 sitl --vehicles 3`: MAVSDK flies the leader
 vehicle through a 4-waypoint mission; the followers, streamed by the formation leader
-around its measured position, keep every separation within 0.3 m RMS of d = 3 m (issue 6).
-They are held to 0.1 m here: the formation leader feeds the leader vehicle's own
+around its measured position, keep every separation within 0.3 m RMS of d = 3 m.
+This test holds them to 0.1 m: the formation leader feeds the leader vehicle's own
 trajectory-setpoint acceleration (its POSITION_TARGET_LOCAL_NED) forward to the followers;
 without it they lagged its starts and stops by half a metre (0.21 m RMS)."""
 

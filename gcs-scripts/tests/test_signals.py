@@ -1,4 +1,4 @@
-"""Issue 7, "Nothing lost": SIGINT and SIGTERM end `x4 sim` between two steps with every CSV
+"""Nothing lost: SIGINT and SIGTERM end `x4 sim` between two steps with every CSV
 complete and flushed (exit code 128 + the signal: 130 and 143), and end `x4 sitl` with every
 tlog record whole (exit code 0)."""
 

@@ -1,4 +1,4 @@
-"""Issue 7, "Security", proven with pymavlink's own MAVLink 2 signing (`setup_signing`):
+"""Security, proven with pymavlink's own MAVLink 2 signing (`setup_signing`):
 `x4 sitl --signing-key FILE` drops unsigned and wrongly signed messages without answering
 or learning the sender, signs everything it sends (pymavlink, once signing is set up, rejects
 anything unsigned or badly signed, so every message it hands over passed its check), carries

@@ -1,4 +1,4 @@
-"""watch_formation.py beside `x4 sitl --vehicles 3 --scenario paper` (issue 6): once a
+"""watch_formation.py beside `x4 sitl --vehicles 3 --scenario paper`: once a
 second it prints every vehicle's mode and position and the three separations, and its
 --plot PNG is written."""
 

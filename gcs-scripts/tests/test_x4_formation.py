@@ -1,4 +1,4 @@
-"""`x4 formation --connect URL...` (issue 6): the formation leader alone, against vehicles
+"""`x4 formation --connect URL...`: the formation leader alone, against vehicles
 of another process. `x4 sitl --vehicles 3` runs with no scenario (its own leader idle);
 `x4 formation` reaches the vehicles on their GCS ports, learns their system ids from their
 heartbeats, arms and takes them off, and the followers take their slots 3 m apart."""

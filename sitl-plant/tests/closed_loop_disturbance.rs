@@ -1,4 +1,4 @@
-//! Hover under the chapter's gusts and under a 50 % torque loss on rotor 1 (issue 3).
+//! Hover under the chapter's gusts and under a 50 % torque loss on rotor 1.
 #[path = "closed_loop_support.rs"]
 mod support;
 use autopilot::control::{ControllerKind, Tuning};

@@ -5,7 +5,7 @@ use autopilot::control::{ControllerKind, Tuning};
 use support::*;
 
 #[test]
-#[ignore = "exploration: prints the issue-3 figures of the default tuning (--release -- --ignored --nocapture); the asserted versions are in closed_loop_*.rs"]
+#[ignore = "exploration: prints the single-vehicle figures of the default tuning (--release -- --ignored --nocapture); the asserted versions are in closed_loop_*.rs"]
 fn print_figures() {
     let t = Tuning::default();
     for kind in [ControllerKind::Smdo, ControllerKind::Pid] {

@@ -1,4 +1,4 @@
-//! `hover` against the plant with the default tuning: take-off to 2 m and hold (issue 3).
+//! `hover` against the plant with the default tuning: take-off to 2 m and hold.
 #[path = "closed_loop_support.rs"]
 mod support;
 use autopilot::control::{ControllerKind, Tuning};

@@ -1,4 +1,4 @@
-//! The robustness matrix of issue 3 with the default tuning and typical sensor noise: mass and
+//! The single-vehicle robustness matrix with the default tuning and typical sensor noise: mass and
 //! each inertia axis at −20 %, 0 and +20 % (all 81 combinations) and 10 Dryden "light" seeds,
 //! each for `hover` and `step`. No tumble (tilt ≤ 60°), no ground contact after take-off, and at
 //! most 0.3 m RMS from the tracked reference after take-off.

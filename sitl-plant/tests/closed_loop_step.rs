@@ -1,6 +1,6 @@
 //! `step` against the plant with the default tuning: raw 1 m steps in x, y and up, then a 90°
-//! yaw step (issue 3: settle to 2 % within 3.5 s, overshoot < 10 %, no torque at a limit for
-//! more than 0.3 s, the yaw step loses at most 5 cm).
+//! yaw step. Each position step settles to 2 % within 3.5 s with overshoot < 10 %, no torque
+//! stays at a limit for more than 0.3 s, and the yaw step loses at most 5 cm.
 #[path = "closed_loop_support.rs"]
 mod support;
 use autopilot::control::{ControllerKind, Tuning};

@@ -146,7 +146,7 @@ pub fn steps(t: f64) -> Setpoint {
     sp
 }
 
-/// The chapter's wind (DESIGN.md §4), surface layer on.
+/// The chapter's wind (section 7), surface layer on.
 pub fn chapter_wind() -> WindField {
     WindField::steady(Vector3::new(-1.0, 0.0, 0.0))
         .with_gust(GustPulse {
@@ -307,8 +307,8 @@ pub fn robust_case(
     sc
 }
 
-/// Every case of the matrix: mass and each inertia axis at 0.8, 1.0, 1.2 (81), and 10
-/// Dryden seeds; each for hover and step, all with typical sensor noise.
+/// Every case of the single-vehicle robustness matrix: mass and each inertia axis at 0.8, 1.0, 1.2
+/// (81), and 10 Dryden seeds; each for hover and step, all with typical sensor noise.
 pub fn robustness_matrix() -> Vec<(String, Scenario)> {
     let mut out = Vec::new();
     let s = [0.8, 1.0, 1.2];

@@ -1,4 +1,4 @@
-//! RK4's order on a smooth manoeuvre: halving dt cuts the error about 16× (issue 2).
+//! RK4's order on a smooth manoeuvre: halving dt cuts the error about 16×.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use sitl_plant::physics::{Inputs, PlantModel, PlantState, VehicleParams, WindCoupling};

@@ -1,4 +1,4 @@
-//! Hover equilibrium and free fall: the plant's two exact reference cases (issue 2).
+//! Hover equilibrium and free fall: the plant's two exact reference cases.
 
 use autopilot::hal::{MotorCommand, TimeUs};
 use nalgebra::Vector3;
@@ -66,7 +66,7 @@ fn hover_is_held_for_ten_seconds_through_the_vehicle_api() {
     assert!(!v.on_ground() && v.crash().is_none());
 }
 
-/// The issue's figure: 1 s of free fall from rest lands within 1e-9 m of g/2. Airframe drag
+/// The reference figure: 1 s of free fall from rest lands within 1e-9 m of g/2. Airframe drag
 /// would spoil that (at 9.8 m/s it is 5.7 N), so this vehicle has C_ADF = 0 — a fall in
 /// vacuum, where the acceleration is exactly g and RK4 is exact. The next test keeps the drag
 /// and compares against the closed-form quadratic-drag fall instead.

@@ -1,4 +1,4 @@
-//! Actuator faults: the chapter's 50 % torque loss and the others, composed (issue 2).
+//! Actuator faults: the chapter's 50 % torque loss and the others, composed.
 
 use autopilot::hal::{MotorCommand, TimeUs};
 use nalgebra::Vector3;

@@ -1,4 +1,4 @@
-//! The ground: resting contact, lift-off, touchdowns soft and hard (issue 2).
+//! The ground: resting contact, lift-off, touchdowns soft and hard.
 
 use autopilot::hal::{MotorCommand, TimeUs};
 use nalgebra::{UnitQuaternion, Vector3};

@@ -1,4 +1,4 @@
-//! Vehicle files: overrides, unknown keys, bad values named by field and line (issue 2).
+//! Vehicle files: overrides, unknown keys, bad values named by field and line.
 
 use sitl_plant::physics::{ParamsError, VehicleParams};
 

@@ -1,4 +1,4 @@
-//! Rotational dynamics: torque-free tumbling, quaternion norm, rotor spin-up (issue 2).
+//! Rotational dynamics: torque-free tumbling, quaternion norm, rotor spin-up.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use sitl_plant::physics::{Inertia, Inputs, PlantModel, PlantState, VehicleParams};

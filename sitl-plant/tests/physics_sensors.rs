@@ -1,4 +1,4 @@
-//! Sensors: ideal by default; seeded noise, bias and delay when asked (issue 2).
+//! Sensors: ideal by default; seeded noise, bias and delay when asked.
 
 use autopilot::hal::{MotorCommand, TimeUs};
 use nalgebra::Vector3;

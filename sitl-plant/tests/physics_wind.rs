@@ -7,7 +7,7 @@ use sitl_plant::physics::{
     VehicleParams, WindCoupling, WindField, derivative, surface_layer_scale,
 };
 
-/// The "passive vehicle drifts by exactly wind × time": aloft, rotors at hover speed
+/// A passive vehicle drifts by exactly wind × time: aloft, rotors at hover speed
 /// with the holding torque, so thrust cancels gravity and the velocity state stays zero;
 /// under the velocity offset drag acts on that zero state, so ṗ = w exactly.
 #[test]

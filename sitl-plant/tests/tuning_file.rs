@@ -4,10 +4,10 @@
 use autopilot::control::Tuning;
 
 #[test]
-fn the_saved_issue4_candidate_loads_and_is_not_the_default() {
+fn the_saved_seed5_candidate_loads_and_is_not_the_default() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/examples/tuning_search/issue4-candidate.json"
+        "/examples/tuning_search/seed5-candidate.json"
     );
     let text = std::fs::read_to_string(path).expect("the candidate file is in the repository");
     let value: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");

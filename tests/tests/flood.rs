@@ -1,4 +1,4 @@
-//! Issue 7, "Floods and load": 50,000 datagrams a second into one vehicle's GCS socket for
+//! Floods and load: 50,000 datagrams a second into one vehicle's GCS socket for
 //! 10 s at `--speed 1` (a third random bytes, a third valid GCS heartbeats, a third valid
 //! commands the vehicle does not know, each of which would be answered), from one address.
 //! The physics keeps its 1 kHz lockstep (under 1 % of steps late), the vehicle's heartbeat

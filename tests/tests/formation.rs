@@ -1,4 +1,4 @@
-//! Issue 4's large formation and in-flight reconfiguration, flown headless with the default
+//! The large formation and in-flight reconfiguration, flown headless with the default
 //! tuning: nobody tumbles, nobody comes within 1 m of anybody, the separations settle.
 
 use sitl_plant::harness::{MemorySink, NoClock, RunOptions, Summary, builtin, run};

@@ -1,4 +1,4 @@
-//! Issue 7, "Bad input": a fuzz harness over the whole receive path, socket-free. Datagram
+//! Bad input: a fuzz harness over the whole receive path, socket-free. Datagram
 //! bytes go through the link's own decoder ([`decode_datagram`]), its addressing filter and its
 //! inbound translation; vehicle commands are applied by the SITL world at step boundaries
 //! exactly as `x4 sitl` applies them, and the world steps once per datagram. The datagrams are

@@ -1,4 +1,4 @@
-//! Issue 4's figures of the chapter's section 7 (`paper` and `paper-nofault`), with the default
+//! The figures of the chapter's section 7 (`paper` and `paper-nofault`), with the default
 //! tuning, measured by the harness exactly as `x4 sim paper` measures them: over t ∈ [6, 10] s
 //! every vehicle's RMS of |p − p_c| ≤ 0.10 m and every separation's RMS error ≤ 0.10 m in both
 //! runs; the fault (50 % torque on follower 1's rotor 1 from t = 4 s, never told to the

@@ -1,4 +1,4 @@
-//! Issue 7, "Floods and load": 50 vehicles at `--speed 1`, every one streaming its default
+//! Floods and load: 50 vehicles at `--speed 1`, every one streaming its default
 //! GCS telemetry to two ground stations (the push target, and a second station each vehicle
 //! learns from its heartbeat), all taking off: the swarm holds real time (achieved factor
 //! ≥ 0.99 over the flight) and both stations hear every vehicle. Figures printed with

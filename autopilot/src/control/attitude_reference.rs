@@ -1,4 +1,4 @@
-//! The jerk-limited thrust-direction reference with rate feed-forward (recipe §2.3).
+//! The jerk-limited thrust-direction reference with rate feed-forward.
 //!
 //! The translation loop asks for a thrust direction γ̂ that can jump (gusts, steps); the rotors
 //! can change the airframe's angular acceleration only at about 200 rad/s³. The attitude loop
@@ -25,7 +25,8 @@ pub struct AttitudeReferenceTuning {
     pub accel_max: f64,
     /// Angular-jerk limit J, rad/s³ (the rotors' slew allows about 200).
     pub jerk_max: f64,
-    /// Feed the rate of the feed-forward thrust direction forward (recipe P5).
+    /// Feed the rate of the feed-forward thrust direction forward (without it the prototype
+    /// lagged 9 cm RMS behind the smooth sinusoid with no wind).
     pub rate_feed_forward: bool,
     /// Share (0–1) of the translation observer's rate dv̂/dt counted in the feed-forward part
     /// of γ. The observer cancels a gust through v̂ within milliseconds, but without this the

@@ -1,7 +1,7 @@
 //! The parts both controllers share: command shaping in front, allocation and rotor loop behind.
 //!
-//! Sharing them is what makes the SMDO/PID comparison fair (notes §5): the same references, the
-//! same desaturation and the same rotor-speed loop, so only the middle of the cascade differs.
+//! Sharing them is what makes the SMDO/PID comparison fair: the same references, the same
+//! desaturation and the same rotor-speed loop, so only the middle of the cascade differs.
 
 use super::Setpoint;
 use super::allocation::{Allocation, Allocator};

@@ -28,7 +28,7 @@ pub fn thrust_axis(attitude: &UnitQuaternion<f64>) -> Vector3<f64> {
 
 /// Rotation vector (axis × angle) that turns unit vector `from` onto unit vector `to`.
 ///
-/// The angle is `atan2(‖from × to‖, from · to)` (notes §0, erratum to eq. 59: never the acos of
+/// The angle is `atan2(‖from × to‖, from · to)` (the chapter's eq. 59 corrected: never the acos of
 /// a cross product), so it is accurate near 0 and near π. For (anti)parallel vectors the axis is
 /// undefined; the error is then zero (parallel) or a half-turn about an axis ⟂ `from`.
 pub fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> Vector3<f64> {

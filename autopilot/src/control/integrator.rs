@@ -1,9 +1,9 @@
 //! A conditional, clamped integrator: the ∫ε inside every sliding variable.
 //!
 //! K·k_i is large in these loops, so an integrator that kept running while the loop is limited
-//! would wind up and overshoot (notes §2.6d). This one integrates only inside a zone around zero
-//! error and when the caller says the control is not limited in the direction of the error, and
-//! its value is clamped.
+//! would wind up and overshoot. This one integrates only inside a zone around zero error and when
+//! the caller says the control is not limited in the direction of the error, and its value is
+//! clamped.
 
 use serde::{Deserialize, Serialize};
 

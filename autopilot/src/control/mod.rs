@@ -7,7 +7,7 @@
 //! ```
 //! Every observer is closed with the control actually realised (measured rotor speeds, the torque
 //! actually commanded), which is the anti-windup the cascade needs; every reference is jerk-limited
-//! because the rotors' slew rate is the airframe's binding limit (`notes/smdo-tuning-recipe.md`).
+//! because the rotors' slew rate is the airframe's binding limit (see [`shaping`]).
 //! Control code is pure and deterministic: no clock, no I/O, no randomness.
 
 pub mod allocation;

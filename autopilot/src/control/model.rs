@@ -1,4 +1,5 @@
-//! What the autopilot believes of its airframe: the nominal X-4 numbers of notes §1.2.
+//! What the autopilot believes of its airframe: the nominal X-4 numbers, the set the simulated
+//! plant flies by default.
 //!
 //! The controller never sees the plant's true parameters; robustness cases change the plant,
 //! not this model, so every mismatch appears to the loops as a disturbance for the observers.
@@ -36,7 +37,8 @@ pub struct AirframeModel {
 }
 
 impl AirframeModel {
-    /// The X-4 Flyer as in notes §1.2 (Pounds 2010 mass and inertia, RTB rotor aerodynamics).
+    /// The X-4 Flyer (Pounds et al. 2010 mass and inertia, the Robotics Toolbox's rotor
+    /// aerodynamics).
     pub fn x4() -> Self {
         AirframeModel {
             mass: 4.34,

@@ -1,4 +1,4 @@
-//! The PX4-style PID baseline (notes §5): P position, PID velocity, quaternion attitude P, PID rate.
+//! The PX4-style PID baseline: P position, PID velocity, quaternion attitude P, PID rate.
 //!
 //! It flies on the same references, allocation and rotor-speed loop as the SMDO cascade (see
 //! [`super::chain`]), so a comparison measures only the middle of the cascade. The structure and

@@ -1,4 +1,4 @@
-//! Tuning of the PX4-style PID baseline, with its two presets (notes §5).
+//! Tuning of the PX4-style PID baseline, with its two presets.
 
 use serde::{Deserialize, Serialize};
 

@@ -3,8 +3,8 @@
 //! With the disturbance cancelled and σ̇ = −Kσ, a third-order loop (σ = ε̇ + k_p ε + k_i∫ε, k_v = 1)
 //! has the characteristic polynomial (s + K)(s² + k_p s + k_i) on x = ∫ε, and a second-order one
 //! (σ = k_p ε + k_i∫ε, the rotor loop) has (s + K)(k_p s + k_i). So three poles fix (K, k_p, k_i):
-//! K is the real pole, the other two form the quadratic (notes §2.3). Pick a 2 % settling time t_s
-//! and set ω = [`PolePattern::settling_factor`] / t_s.
+//! K is the real pole, the other two form the quadratic. Pick a 2 % settling time t_s and set
+//! ω = [`PolePattern::settling_factor`] / t_s.
 
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case")]
 pub enum PolePattern {
     /// Equilateral triangle pointing left: −ω ± jω/2 and −(1 + √3/2)ω. 0.1 % overshoot; the
-    /// chapter's "triangular pattern" for translation as reconstructed in notes §2.3.
+    /// chapter's "triangular pattern" for translation as this project reconstructs it (the
+    /// chapter's own pattern cannot be recovered exactly: the Butterworth poles below form an
+    /// equilateral triangle too).
     TriangleLeft,
     /// Triangle pointing right: −ω and −(1 + √3/2)ω ± jω/2. No overshoot.
     TriangleRight,
@@ -93,7 +95,7 @@ impl PolePattern {
         }
     }
 
-    /// 2 % settling time of the unit-step response times ω (t_s = factor / ω), notes §2.3.
+    /// 2 % settling time of the unit-step response times ω (t_s = factor / ω).
     pub fn settling_factor(self) -> f64 {
         match self {
             PolePattern::TriangleLeft => 4.94,

@@ -1,4 +1,4 @@
-//! The jerk-limited position reference, in error-state form (recipe §8.1 item 3).
+//! The jerk-limited position reference, in error-state form.
 //!
 //! The reference is the raw command plus an offset. A change of the command that the command's
 //! own derivative does not explain (a step, a slot switch) is a jump: it goes into the offset,
@@ -138,7 +138,7 @@ impl PositionShaper {
 mod tests {
     use super::*;
 
-    /// The recipe's round-2 position reference, the reference these tests were written against.
+    /// The prototype's round-2 position reference, the reference these tests were written against.
     fn tuning() -> PositionReferenceTuning {
         crate::control::Tuning::recipe_round2().position_reference
     }

@@ -2,12 +2,13 @@
 //!
 //! Per rotor: ε = Ω_d − Ω, σ = k_p ε + k_i∫ε, ψ₀ = k_i ε, u = Ω̇_cmd = (ψ₀ + v̂ + Kσ)/k_p + f·Ω̇_d
 //! where Ω̇_d is fed forward (share f) only in the collective, roll and pitch modes: in the yaw
-//! mode, with the motor reaction, it closes an algebraic yaw loop (recipe P1). The
-//! observer runs on χ = −Ω with the acceleration the commanded torque explains, so v̂ is the lost
-//! rotor acceleration; from it the loop learns each rotor's effectiveness η (a torque loss shows as
-//! η < 1) by a least-squares fit of v̂ against the commanded torque passed through the observer's
-//! own two lags, so that a torque that swings (gusts, catch-up) does not bias η. Slew-priority desaturation (recipe §8.1): the rotors' acceleration is the binding limit,
-//! so the differential between the four rotors (attitude) is kept before their common part.
+//! mode, with the motor reaction, it closes an algebraic yaw loop (a torque limit cycle at Nyquist
+//! in hover). The observer runs on χ = −Ω with the acceleration the commanded torque explains, so
+//! v̂ is the lost rotor acceleration; from it the loop learns each rotor's effectiveness η (a
+//! torque loss shows as η < 1) by a least-squares fit of v̂ against the commanded torque passed
+//! through the observer's own two lags, so that a torque that swings (gusts, catch-up) does not
+//! bias η. Slew-priority desaturation: the rotors' acceleration is the binding limit, so the
+//! differential between the four rotors (attitude) is kept before their common part.
 
 use super::desaturation::fit_common_mode;
 use super::integrator::ConditionalIntegrator;
@@ -46,7 +47,8 @@ pub struct RotorTuning {
     pub effectiveness_speed_bound: bool,
     /// Share (0–1) of the desired speeds' rate Ω̇_d fed forward, in the collective, roll and
     /// pitch modes only: their spins cancel, so the rotors' acceleration adds no reaction yaw
-    /// torque. The yaw mode stays without it (recipe P1). 0 is the recipe's loop.
+    /// torque. The yaw mode stays without it (it would close an algebraic yaw loop through the
+    /// motor reaction). 0 is the prototype's loop.
     #[serde(default)]
     pub speed_feed_forward: f64,
     /// Time constant of the low-pass on Ω̇_d (finite difference of the allocator's output), s.
@@ -256,7 +258,7 @@ impl RotorLoop {
 mod tests {
     use super::*;
 
-    /// The recipe's round-2 rotor loop, the reference these tests were written against.
+    /// The prototype's round-2 rotor loop, the reference these tests were written against.
     pub(crate) fn tuning() -> RotorTuning {
         crate::control::Tuning::recipe_round2().rotor
     }
@@ -286,7 +288,7 @@ mod tests {
     }
 
     /// Ω̇_d fed forward removes most of the lag of a collective or roll ramp, and none of the
-    /// yaw mode's (whose rotor acceleration would kick the airframe in yaw, recipe P1).
+    /// yaw mode's (whose rotor acceleration would kick the airframe in yaw).
     #[test]
     fn speed_feed_forward_follows_ramps_except_in_yaw() {
         let collective = [1.0; 4];

@@ -1,7 +1,8 @@
 //! Command shaping primitives: ArduPilot's square-root controller and a jerk-limited axis.
 //!
-//! The rotors' slew rate is the binding limit of this airframe (recipe §0), so every reference a
-//! loop tracks is made rate-, acceleration- and jerk-limited before it reaches the loop.
+//! The rotors' slew rate is the binding limit of this airframe (about +1,300 / −890 rad/s² of rotor
+//! acceleration, so about 200 rad/s³ of angular jerk), so every reference a loop tracks is made
+//! rate-, acceleration- and jerk-limited before it reaches the loop.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -50,7 +51,8 @@ pub struct JerkLimits {
 }
 
 /// One axis of a third-order reference: position, velocity and acceleration, driven towards a
-/// target through two square-root stages with speed, acceleration and jerk limits (recipe §2.3).
+/// target through two square-root stages with speed, acceleration and jerk limits (the stages of
+/// [`crate::control::attitude_reference`], per axis).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JerkLimitedAxis {

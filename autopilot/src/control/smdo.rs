@@ -5,11 +5,11 @@
 //! first-order low-pass, and the control u = ψ₀ + u₁ with u₁ = v̂ + Kσ. In sliding mode the
 //! equivalent value of v is Δψ, so v̂ estimates the disturbance and cancels it.
 //!
-//! This implementation keeps the same ṡ = Δψ − v but re-bases z on the *measured* part χ of σ
-//! (recipe §2.1): s = χ + z with ż = −χ̇_known − v, where χ̇_known is computed from the control
-//! actually realised (measured rotor speeds, the torque actually commanded after clipping).
-//! Because z absorbs every known term, s no longer jumps when the command jumps, and neither the
-//! inner loops' lag nor saturation enters Δψ: that is back-calculation anti-windup for free.
+//! This implementation keeps the same ṡ = Δψ − v but re-bases z on the *measured* part χ of σ:
+//! s = χ + z with ż = −χ̇_known − v, where χ̇_known is computed from the control actually
+//! realised (measured rotor speeds, the torque actually commanded after clipping). Because z
+//! absorbs every known term, s no longer jumps when the command jumps, and neither the inner
+//! loops' lag nor saturation enters Δψ: that is back-calculation anti-windup for free.
 //! The switching term is the boundary-layer form v = ρ·sat(β s / ρ) (a linear observer of
 //! bandwidth β inside the layer); `β = ∞` gives the bare ρ·sign(s), with sign(0) = 0.
 

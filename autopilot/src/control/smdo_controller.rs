@@ -1,8 +1,8 @@
 //! The chapter's cascade: three nested sliding-mode loops, each driven by its SMDO.
 //!
-//! One tick (recipe §2): shape the references → loop 1 (γ) → thrust-direction reference →
-//! loop 2 and inverse dynamics (τ_d) → allocation → loop 3 (motor torques) → close every observer
-//! with the control actually realised (measured rotor speeds, the torque actually commanded).
+//! One tick: shape the references → loop 1 (γ) → thrust-direction reference → loop 2 and inverse
+//! dynamics (τ_d) → allocation → loop 3 (motor torques) → close every observer with the control
+//! actually realised (measured rotor speeds, the torque actually commanded).
 
 use super::Setpoint;
 use super::attitude::AttitudeLoop;

@@ -1,9 +1,12 @@
 //! Every tuning value of the flight controller in one serde-able struct, with its default.
 //!
-//! Two presets: the prototype's round-2 tuning (recipe §8.2) replicated, and the default, which
-//! this project's own search (`sitl-plant/examples/tuning_search.rs`) found from it, scored on
-//! every nominal threshold of issue 3 and a robustness subset with sensor noise at once. Units
-//! are SI and stated per field in the loops' own tuning types. No scenario carries gains of its own.
+//! Presets: the round-2 tuning of the throw-away prototype the cascade was first made to fly in
+//! ([`Tuning::recipe_round2`]), replicated, and the tunings this project's own search
+//! (`sitl-plant/examples/tuning_search/`) found from it, scored on every nominal single-vehicle
+//! threshold (hover, steps, gusts, the rotor fault) and a robustness subset with sensor noise at
+//! once, the later ones on the formation's figures too; the default is [`Tuning::dryden_search`].
+//! Units are SI and stated per field in the loops' own tuning types. No scenario carries gains
+//! of its own.
 
 use super::allocation::AllocationTuning;
 use super::attitude::AttitudeTuning;
@@ -41,8 +44,8 @@ pub struct Tuning {
 }
 
 impl Tuning {
-    /// The prototype's round-2 tuning (recipe §8.2), replicated value for value; values the
-    /// recipe does not give (the yaw reference, the acceleration-jump threshold) are marked.
+    /// The prototype's round-2 tuning, replicated value for value; values the prototype did
+    /// not have (the yaw reference, the acceleration-jump threshold) are marked.
     pub fn recipe_round2() -> Self {
         Tuning {
             position_reference: PositionReferenceTuning {
@@ -56,10 +59,11 @@ impl Tuning {
                 },
                 jump_position: 0.005,
                 jump_velocity: 0.02,
-                // not in the recipe: a smooth command changes its acceleration by ≲ 0.02 m/s² per ms
+                // not in the prototype: a smooth command changes its acceleration by
+                // ≲ 0.02 m/s² per ms
                 jump_acceleration: 0.1,
             },
-            // not in the recipe (its yaw command was always 0): a 90° turn in about 4 s
+            // not in the prototype (its yaw command was always 0): a 90° turn in about 4 s
             yaw_reference: JerkLimits {
                 k: 1.5,
                 k_v: 3.0,
@@ -148,13 +152,13 @@ impl Tuning {
         }
     }
 
-    /// The search's tuning (`examples/tuning_search.rs`: seed 1, 40 rounds of 8 from
+    /// The search's tuning (`sitl-plant/examples/tuning_search/`: seed 1, 40 rounds of 8 from
     /// [`Tuning::recipe_round2`], then seed 3, 15 rounds of 8 from that with the light
     /// anisotropic cases in the score), rounded to four significant digits. Compared with round 2
     /// it has a faster, stiffer thrust-direction reference (k_r 24.8, k_w 41.8 s⁻¹, J 786 rad/s³),
     /// a slower horizontal translation loop with a faster observer (β 133 s⁻¹, τ 4.2 ms), a slow
     /// attitude observer (β 2.3 s⁻¹) and an even slower rotor loop (ω 7.2 rad/s): the observers
-    /// do most of the work. Extreme, like the recipe's; see the closing note of issue 3.
+    /// do most of the work. Extreme, like the prototype's.
     pub fn searched() -> Self {
         let mut t = Self::recipe_round2();
         let tr = &mut t.translation;
@@ -205,7 +209,7 @@ impl Tuning {
 
 impl Tuning {
     /// The second search (`tuning_search` from [`Tuning::searched`], seeds 11–15), scored on
-    /// issue 3's single-vehicle figures and issue 4's at once: the `paper` flight with and
+    /// the single-vehicle figures and the formation's at once: the `paper` flight with and
     /// without the fault, mass and inertia ±20 %, Dryden seeds, and with the two
     /// feed-forwards it added (Ω̇_d in the rotor loop, dv̂/dt in the thrust-direction
     /// reference). Compared with [`Tuning::searched`] the thrust-direction reference is slow
@@ -269,7 +273,7 @@ impl Tuning {
         // collective when a rotor is at its (learned) bound: the chapter's faulted follower,
         // its rotor 1 left 1.24× hover thrust, then rides out the down gust on the other
         // diagonal (paper: follower 1 0.104 → 0.067 m RMS, the fault's effect +0.062 →
-        // +0.026 m) and flies nothing else differently (issue 3's figures are unchanged).
+        // +0.026 m) and flies nothing else differently (the single-vehicle figures are unchanged).
         t.allocation.yaw_give = 0.08;
         t
     }
@@ -278,7 +282,7 @@ impl Tuning {
 impl Tuning {
     /// A third search (`tuning_search --dryden 20`, seed 22, from
     /// [`Tuning::formation_search`] with the 3 s take-off climb and the 0.08 N·m yaw give),
-    /// scored on issue 3's figures and on issue 4's with all 20 Dryden seeds of
+    /// scored on the single-vehicle figures and on the formation's with all 20 Dryden seeds of
     /// `x4 sim paper --seeds 20`, then η's forgetting time set to 1.2 s by hand (the search's
     /// 2.3 s let the faulted follower sag 0.16 m). Judged on fresh Dryden seeds too: 2 and 4
     /// of seeds 20–39 and 40–59 lose the formation, against 5 and 4 (with a tumble each) for

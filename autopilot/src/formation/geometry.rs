@@ -4,8 +4,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 /// Where a vehicle sits in the triangle: row `row` (0 is the leader's) holds `row + 1`
-/// slots, `col` 0 on the right of the track (seen from behind, NED −y side first as in
-/// DESIGN.md §4) to `row` on the left.
+/// slots, `col` 0 on the right of the track (seen from behind, NED −y side first, where
+/// `paper`'s follower 1 flies) to `row` on the left.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct SlotIndex {
     /// Row behind the leader, 0 for the leader.

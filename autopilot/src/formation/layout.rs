@@ -202,8 +202,9 @@ fn entry_for(height: f64, cruise: f64) -> f64 {
 /// derivatives: p = (1−s)·a + s·b.
 ///
 /// A convex blend never commands a point outside the segment between the two, so a
-/// follower waiting on the ground is never driven below it while the leader climbs
-/// (recipe §6, P7).
+/// follower waiting on the ground is never driven below it while the leader climbs (a
+/// blend towards the slot extrapolated along the leader's velocity did that: 0.4 m below
+/// ground).
 pub fn blend(a: &Reference, b: &Reference, s: Quintic) -> Reference {
     let gap = b.position - a.position;
     let dgap = b.velocity - a.velocity;

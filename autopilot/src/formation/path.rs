@@ -31,7 +31,7 @@ pub struct SinusoidPath {
 }
 
 impl Default for SinusoidPath {
-    /// DESIGN.md §4: x = 2t (after the ramp), y = sin(2πx/10), 2 m altitude.
+    /// The chapter's section 7 path: x = 2t (after the ramp), y = sin(2πx/10), 2 m altitude.
     fn default() -> Self {
         SinusoidPath {
             origin: [0.0; 3],

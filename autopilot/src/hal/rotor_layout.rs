@@ -19,7 +19,7 @@ pub struct RotorGeometry {
 /// PX4 quad-X layout with arm length `arm` (CoM to hub, m) and hub height `hub_z` (FRD z, m).
 ///
 /// Rotor 1 front-right, 2 rear-left, 3 front-left, 4 rear-right; 1 and 2 spin
-/// counter-clockwise seen from above, 3 and 4 clockwise (DESIGN.md §3). The airframe feels
+/// counter-clockwise seen from above, 3 and 4 clockwise, as PX4 numbers them. The airframe feels
 /// the reaction `−spin · τ · ẑ` of each motor torque, so rotors 1 and 2 yaw it to the right.
 pub fn px4_quad_x(arm: f64, hub_z: f64) -> [RotorGeometry; ROTOR_COUNT] {
     let c = arm * std::f64::consts::FRAC_1_SQRT_2;

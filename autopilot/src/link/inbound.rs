@@ -3,8 +3,8 @@
 //! every mapping is unit-tested.
 //!
 //! MISSION_ITEM, MISSION_REQUEST, MISSION_SET_CURRENT, PING and REQUEST_DATA_STREAM are
-//! deprecated upstream, but pymavlink's mavwp and many scripts still send them (notes §5,
-//! §7.3): they are accepted.
+//! deprecated upstream, but pymavlink's mavwp and many scripts still send them: they are
+//! accepted.
 #![allow(deprecated)]
 
 use super::commands::{LinkCommand, translate_command};

@@ -1,7 +1,7 @@
 //! The translation of incoming messages, without sockets.
 
 // MISSION_ITEM, MISSION_REQUEST, PING and REQUEST_DATA_STREAM are deprecated upstream, but
-// pymavlink's mavwp and many scripts still send them (notes §5, §7.3): accept them.
+// pymavlink's mavwp and many scripts still send them: accept them.
 #![allow(deprecated)]
 
 use super::*;

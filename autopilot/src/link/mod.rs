@@ -1,6 +1,6 @@
-//! The MAVLink link (DESIGN.md layer 5): per vehicle two UDP endpoints speaking PX4's dialect,
-//! translating messages to and from the plain commands and telemetry of [`crate::vehicle`].
-//! The only async code of the crate, behind the default-on `link` feature.
+//! The MAVLink link (the link layer of `docs/architecture.md`): per vehicle two UDP endpoints
+//! speaking PX4's dialect, translating messages to and from the plain commands and telemetry of
+//! [`crate::vehicle`]. The only async code of the crate, behind the default-on `link` feature.
 
 // Every byte here may come off the network: no unwrap, no unchecked indexing (the tests may).
 #![deny(clippy::unwrap_used, clippy::indexing_slicing)]

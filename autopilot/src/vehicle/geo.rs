@@ -2,7 +2,7 @@
 //!
 //! The world frame is NED with its origin at a fixed geodetic point (PX4 SITL's default
 //! 47.397742 N, 8.545594 E, 488 m AMSL). Positions convert with the WGS-84 radii of curvature
-//! at the origin's latitude (DESIGN.md §5): exact to millimetres over the few hundred metres a
+//! at the origin's latitude: exact to millimetres over the few hundred metres a
 //! formation flies, and the same formula both ways, so a round trip is lossless to rounding.
 
 use nalgebra::Vector3;

@@ -1,5 +1,5 @@
 //! The vehicle layer: flight modes, arming, failsafes, parameters and missions around the
-//! flight controller (DESIGN.md layer 4).
+//! flight controller (the vehicle layer of `docs/architecture.md`).
 //!
 //! Pure, like the controller: no clock, no socket. [`Vehicle::command`] applies a plain
 //! [`VehicleCommand`] at a step boundary, [`Vehicle::tick`] turns a sensor frame into a motor
@@ -8,7 +8,7 @@
 //! [`HostRequest`]s a simulator applies to its physics). The MAVLink link translates to and
 //! from these types; a scenario or a test can drive them directly.
 //!
-//! Its personality is PX4's (DESIGN.md §5): Hold (AUTO.LOITER) on the ground, take-off to
+//! Its personality is PX4's: Hold (AUTO.LOITER) on the ground, take-off to
 //! MIS_TAKEOFF_ALT, auto-disarm after landing and after an unused arming, offboard accepted
 //! after the first valid setpoint and left after COM_OF_LOSS_T without one; the link-loss
 //! failsafes, the geofence and crash reports are PX4's too (docs/safety.md).

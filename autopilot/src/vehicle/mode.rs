@@ -1,6 +1,6 @@
 //! Flight modes and their PX4 `custom_mode` encoding.
 //!
-//! The vehicle reports itself as PX4 (DESIGN.md §5), so MAVSDK and pymavlink agree on mode
+//! The vehicle reports itself as PX4 (`MAV_AUTOPILOT_PX4`), so MAVSDK and pymavlink agree on mode
 //! names only if the modes are encoded exactly as PX4 does: main mode in byte 2 of the
 //! little-endian `custom_mode`, sub mode in byte 3 (`px4_custom_mode.h`).
 

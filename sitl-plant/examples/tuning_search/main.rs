@@ -1,5 +1,5 @@
 //! Reproducible random search over the SMDO tuning, scored on several scenarios and robustness
-//! cases at once, in parallel with rayon (issues 3 and 4).
+//! cases at once, in parallel with rayon: the single-vehicle figures and the formation's.
 //!
 //! ```text
 //! cargo run --release -p sitl-plant --example tuning_search -- [ROUNDS] [BATCH] [SEED] [--from FILE] [--dryden N]
@@ -9,40 +9,41 @@
 //! Each round perturbs the current best by log-normal factors on about a third of the parameters
 //! (a seeded ChaCha stream, so the same arguments give the same search), scores the batch in
 //! parallel and keeps the best. Every sample is printed, so nothing is hand-picked. The score is
-//! 100 per failed robustness case plus hinge penalties that start 10 % inside each threshold of
-//! the issues (see `score`):
-//! - issue 3 on the closed-loop tests' own loop: hover, steps, gust hover, rotor-1 fault, and a
-//!   fixed 22-case subset of its robustness matrix (corners, light anisotropic cases, three
-//!   Dryden seeds) with typical sensor noise;
-//! - issue 4 through the harness (`sitl_plant::harness::run` on the built-in `paper` and
-//!   `paper-nofault`): every vehicle's and every separation's RMS, the fault's paired effect,
-//!   rotor 1's torque ratio, the PID ratio, and `paper` at mass and inertia ±20 % and on four
-//!   Dryden seeds.
+//! 100 per failed robustness case plus hinge penalties that start 10 % inside each threshold
+//! (see `score`):
+//! - the single-vehicle figures on the closed-loop tests' own loop: hover, steps, gust hover,
+//!   rotor-1 fault, and a fixed 22-case subset of the robustness matrix (corners, light
+//!   anisotropic cases, three Dryden seeds) with typical sensor noise;
+//! - the formation's figures through the harness (`sitl_plant::harness::run` on the built-in
+//!   `paper` and `paper-nofault`): every vehicle's and every separation's RMS, the fault's paired
+//!   effect, rotor 1's torque ratio, the PID ratio, and `paper` at mass and inertia ±20 % and on
+//!   four Dryden seeds.
 //!
 //! The follower slot-entry blends (formation command shaping, not part of `Tuning`) are searched
-//! alongside. `probe` prints every figure of both issues for one tuning, with all 20 Dryden
-//! seeds of issue 4. `--from FILE` starts from a JSON file `{"tuning": …, "blends": [T1, T2]}`
-//! as the search prints it; without it the start is `Tuning::default()` (or, with `--recipe`,
-//! `Tuning::recipe_round2()`) and the formation's default blends; `NAME=VALUE` arguments (names
-//! as in `NAMES`) override single values of the start. `issue4-candidate.json` next to this file
-//! is the best of a 100-round search (seed 5) scored on both issues: it meets issue 4's nominal
-//! paper-nofault figures and keeps the formation in 26 of 28 robustness cases, but misses issue
-//! 3's gust ratio (peak 0.246 m against 0.219 m), so it is not the default; continue from it.
+//! alongside. `probe` prints every figure of both parts for one tuning, with all 20 Dryden seeds of
+//! `x4 sim paper --seeds 20`. `--from FILE` starts from a JSON file
+//! `{"tuning": …, "blends": [T1, T2]}` as the search prints it; without it the start is
+//! `Tuning::default()` (or, with `--recipe`, `Tuning::recipe_round2()`) and the formation's default
+//! blends; `NAME=VALUE` arguments (names as in `NAMES`) override single values of the start.
+//! `seed5-candidate.json` next to this file is the best of a 100-round search (seed 5) scored on
+//! both parts: it meets the nominal paper-nofault figures and keeps the formation in 26 of 28
+//! robustness cases, but misses the single-vehicle gust ratio (peak 0.246 m against 0.219 m), so it
+//! is not the default; continue from it.
 //! `next-candidate.args` holds the NAME=VALUE overrides of the best of two more searches from
-//! `Tuning::formation_search` (seed 16 with all 20 Dryden seeds of issue 4 in the score, then
-//! seed 17 with issue 3's gust ratio as a hard constraint): `probe $(cat next-candidate.args)`
-//! keeps the formation in all 20 Dryden seeds and every mass/inertia case with no tumble, at
-//! the gust ratio's limit (0.219 m), but its hover error (1.3 mm) misses issue 3's 1 mm,
-//! follower 1 is at 0.135 m RMS in `paper` and `reconfigure` settles in 4.9 s: not the
-//! default; the next search starts from it.
-//! `robust-candidate.args` is the best of a search from the default of session 3 (the 3 s
-//! climb, yaw give 0.08) with all 20 Dryden seeds scored (`--dryden 20`, seed 22, 27 rounds):
-//! the formation is kept in all 20 and, unlike a search fitted to those seeds alone, it holds on
-//! fresh ones (`probe --seeds-from 20` / `40`: 2 and 4 of 20 fail, no tumble; the default fails
-//! 5 and 4 with a tumble each), but follower 1 is at 0.106 m in `paper`, the fault adds 0.054 m
-//! RMS and 0.160 m max and rotor 1's torque goes ×2.52: not the default; continue from it with
-//! the fault's figures weighed more. With η's forgetting time set to 1.2 s by hand it meets
-//! them, and is `Tuning::dryden_search`, the default since.
+//! `Tuning::formation_search` (seed 16 with all 20 Dryden seeds of `paper` in the score, then seed
+//! 17 with the single-vehicle gust ratio as a hard constraint): `probe $(cat next-candidate.args)`
+//! keeps the formation in all 20 Dryden seeds and every mass/inertia case with no tumble, at the
+//! gust ratio's limit (0.219 m), but its hover error (1.3 mm) misses the hover's 1 mm, follower 1
+//! is at 0.135 m RMS in `paper` and `reconfigure` settles in 4.9 s: not the default; the next
+//! search starts from it.
+//! `robust-candidate.args` is the best of a search from `Tuning::formation_search` (with the 3 s
+//! climb, yaw give 0.08) with all 20 Dryden seeds scored (`--dryden 20`, seed 22, 27 rounds): the
+//! formation is kept in all 20 and, unlike a search fitted to those seeds alone, it holds on fresh
+//! ones (`probe --seeds-from 20` / `40`: 2 and 4 of 20 fail, no tumble; `formation_search` fails 5
+//! and 4 with a tumble each), but follower 1 is at 0.106 m in `paper`, the fault adds 0.054 m RMS
+//! and 0.160 m max and rotor 1's torque goes ×2.52: not the default; continue from it with the
+//! fault's figures weighed more. With η's forgetting time set to 1.2 s by hand it meets them, and
+//! is `Tuning::dryden_search`, the default since.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
@@ -181,8 +182,8 @@ fn hinge(m: f64, thr: f64) -> f64 {
     10.0 * (m / thr - 0.9).max(0.0)
 }
 
-/// Issue 3's part of the score, on the closed-loop tests' own loop.
-fn score_issue3(t: &Tuning, pid_peak: f64) -> (f64, String) {
+/// The single-vehicle part of the score, on the closed-loop tests' own loop.
+fn score_single_vehicle(t: &Tuning, pid_peak: f64) -> (f64, String) {
     let k = ControllerKind::Smdo;
     let mut s = 0.0;
     let hover = fly(k, t, &Scenario::new(15.0, takeoff));
@@ -258,7 +259,7 @@ fn score_issue3(t: &Tuning, pid_peak: f64) -> (f64, String) {
 }
 
 /// Score of one `paper` robustness case: 100 for a tumble, 100 for a lost formation (worst
-/// separation RMS above 0.3 m) unless the issue excuses the case, else a hinge.
+/// separation RMS above 0.3 m) unless the case is excused, else a hinge.
 fn robust_penalty(c: &RobustCase, r: &PaperRun) -> (f64, bool) {
     let sep = r.worst_sep().min(10.0);
     if r.tumbled {
@@ -274,8 +275,8 @@ fn robust_penalty(c: &RobustCase, r: &PaperRun) -> (f64, bool) {
     }
 }
 
-/// Issue 4's part of the score, through the harness.
-fn score_issue4(c: &Candidate, robust: &[RobustCase]) -> (f64, String) {
+/// The formation's part of the score, through the harness.
+fn score_formation(c: &Candidate, robust: &[RobustCase]) -> (f64, String) {
     let n = Nominal::fly(&c.tuning, &c.blends);
     let mut s = 0.0;
     for run in [&n.fault, &n.nofault] {
@@ -301,7 +302,7 @@ fn score_issue4(c: &Candidate, robust: &[RobustCase]) -> (f64, String) {
             worst_sep = worst_sep.max(r.worst_sep());
         }
     }
-    // issue 4's large formation: the last 2 s within 0.2 m of d, never closer than 1 m
+    // the large formation: the last 2 s within 0.2 m of d, never closer than 1 m
     let big = fly_builtin("formation", Some(100), &c.tuning);
     let big_sep = worst_separation(&big).min(10.0);
     let big_closest = big.closest_approach.map_or(10.0, |a| a.distance);
@@ -317,7 +318,7 @@ fn score_issue4(c: &Candidate, robust: &[RobustCase]) -> (f64, String) {
     (s, info)
 }
 
-/// The issue-4 robustness cases the search scores: the mass/inertia cases and the first
+/// The `paper` robustness cases the search scores: the mass/inertia cases and the first
 /// `dryden` Dryden seeds (4 unless `--dryden N`; the probe flies all 20).
 fn search_robust_cases(dryden: u64) -> Vec<RobustCase> {
     let mut v = mass_inertia_cases();
@@ -326,15 +327,15 @@ fn search_robust_cases(dryden: u64) -> Vec<RobustCase> {
 }
 
 fn score(c: &Candidate, pid_peak: f64, robust: &[RobustCase]) -> (f64, String) {
-    let (s3, i3) = score_issue3(&c.tuning, pid_peak);
-    let (s4, i4) = score_issue4(c, robust);
+    let (s3, i3) = score_single_vehicle(&c.tuning, pid_peak);
+    let (s4, i4) = score_formation(c, robust);
     (s3 + s4, format!("{i3} || {i4}"))
 }
 
-/// Every figure of issue 4 for one candidate, with all 8 mass/inertia cases and 20 seeds.
+/// Every formation figure for one candidate, with all 8 mass/inertia cases and 20 seeds.
 fn probe(c: &Candidate, pid_peak: f64, first_seed: u64) {
-    let (s3, i3) = score_issue3(&c.tuning, pid_peak);
-    println!("issue 3 (score {s3:.3}): {i3}");
+    let (s3, i3) = score_single_vehicle(&c.tuning, pid_peak);
+    println!("single vehicle (score {s3:.3}): {i3}");
     let n = Nominal::fly(&c.tuning, &c.blends);
     println!("{}", n.line());
     println!(
@@ -505,7 +506,7 @@ fn main() {
         return;
     }
     if argv.first().map(String::as_str) == Some("probe") {
-        // --seeds-from K: Dryden seeds K..K+20 instead of issue 4's 0..20 (a validation set)
+        // --seeds-from K: Dryden seeds K..K+20 instead of the scored 0..20 (a validation set)
         let first = argv
             .iter()
             .position(|a| a == "--seeds-from")

@@ -1,4 +1,4 @@
-//! Issue 4's figures of the `paper` flight, measured through the project's harness
+//! The formation figures of the `paper` flight, measured through the project's harness
 //! (`sitl_plant::harness::run` on the built-in scenarios), so the search scores exactly what
 //! `x4 sim paper` and the paper tests measure.
 
@@ -134,7 +134,7 @@ pub fn fly(s: &Scenario, kind: ControllerKind, seed: u64) -> PaperRun {
     }
 }
 
-/// A robustness case of issue 4: `paper` (with its fault) on a scaled plant or in turbulence.
+/// A formation robustness case: `paper` (with its fault) on a scaled plant or in turbulence.
 #[derive(Debug, Clone, Copy)]
 pub struct RobustCase {
     /// Plant mass scale.
@@ -154,7 +154,7 @@ impl RobustCase {
         }
     }
 
-    /// Issue 4 excuses this case from keeping the formation: +20 % mass with the fault leaves
+    /// This case is excused from keeping the formation: +20 % mass with the fault leaves
     /// the weakened rotor about 1.03× its hover thrust.
     pub fn excused(&self) -> bool {
         self.mass > 1.1
@@ -208,7 +208,7 @@ pub fn dryden_cases(seeds: std::ops::Range<u64>) -> Vec<RobustCase> {
         .collect()
 }
 
-/// Issue 4's nominal figures: `paper`, `paper-nofault` and `paper` with the PID.
+/// The nominal formation figures: `paper`, `paper-nofault` and `paper` with the PID.
 #[derive(Debug, Clone)]
 pub struct Nominal {
     /// `paper` with SMDO.

@@ -1,5 +1,5 @@
-//! The built-in scenarios of DESIGN.md §4: `hover`, `step`, `paper`, `paper-nofault` and
-//! `formation` (N vehicles).
+//! The built-in scenarios (`x4 sim --list`): `hover`, `step`, `paper`, `paper-nofault`,
+//! `formation` (N vehicles) and `reconfigure`.
 
 use super::scenario::{
     Commands, FaultChoice, FaultConfig, GustConfig, Scenario, SensorChoice, StepCommand, WindConfig,
@@ -66,7 +66,7 @@ pub fn builtin(name: &str, vehicles: Option<usize>) -> Option<Scenario> {
     }
 }
 
-/// The chapter's wind (DESIGN.md §4): steady (−1, 0, 0) m/s, a +2 m/s east gust from 3 s
+/// The chapter's wind (section 7): steady (−1, 0, 0) m/s, a +2 m/s east gust from 3 s
 /// for 1.5 s and a +1 m/s down gust from 5.5 s for 1 s.
 pub fn chapter_wind() -> WindConfig {
     WindConfig {
@@ -188,7 +188,7 @@ fn formation_commands(
     }
 }
 
-/// Issue 4's reconfiguration: the `paper` flight (its wind, without the motor fault, so
+/// In-flight reconfiguration: the `paper` flight (its wind, without the motor fault, so
 /// the figures measure the reconfiguration), then follower 2 leads from 6 s and the spacing
 /// grows to 4 m from 8 s; 15 s long, the repulsion layer on.
 fn reconfigure() -> Scenario {

@@ -1,5 +1,5 @@
-//! Per-vehicle step logs: the CSV contract of DESIGN.md §3, or PX4's ULog with the same
-//! numbers ([`UlogFiles`]), each written off the stepping thread.
+//! Per-vehicle step logs: the CSV ([`COLUMNS`], described in `docs/architecture.md`), or PX4's
+//! ULog with the same numbers ([`UlogFiles`]), each written off the stepping thread.
 
 pub use log_set::{LogFormat, LogSet, LogSettings};
 use std::fs::File;
@@ -15,7 +15,7 @@ pub mod ulog;
 mod ulog_files;
 mod writer;
 
-/// Column names, in file order. The first 25 are the contract of DESIGN.md §3 (world NED);
+/// Column names, in file order. The first 25 are the stable contract (world NED);
 /// the rest are the controller's own view: commanded torques, the shaped reference it
 /// actually tracked, the translation observer's auxiliary variable s and estimate v̂, the
 /// learned rotor effectiveness, the wind acting on the vehicle, and the tilt.

@@ -1,5 +1,5 @@
 //! Many runs at once (rayon, one run per task; each run stays serial and deterministic):
-//! issue 3's robustness matrix and Monte-Carlo seeds of a scenario.
+//! the single-vehicle robustness matrix and Monte-Carlo seeds of a scenario.
 
 use super::builtin::builtin;
 use super::log::Row;
@@ -48,9 +48,9 @@ pub struct CaseResult {
     pub pass: bool,
 }
 
-/// Issue 3's robustness matrix: `hover` and `step`, each with mass and each inertia axis at
-/// −20 %, 0 and +20 % (all 81 combinations) and with 10 seeds of Dryden "light"
-/// turbulence; all with the typical sensor noise. The autopilot keeps its nominal model.
+/// The single-vehicle robustness matrix (`x4 sim --sweep`): `hover` and `step`, each with mass and
+/// each inertia axis at −20 %, 0 and +20 % (all 81 combinations) and with 10 seeds of Dryden
+/// "light" turbulence; all with the typical sensor noise. The autopilot keeps its nominal model.
 pub fn robustness_cases() -> Vec<Case> {
     let scales = [0.8, 1.0, 1.2];
     let mut cases = Vec::new();

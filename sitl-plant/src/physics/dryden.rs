@@ -9,12 +9,13 @@ use serde::{Deserialize, Serialize};
 const FT: f64 = 0.3048;
 const KNOT: f64 = 1852.0 / 3600.0;
 
-/// Altitude below which the low-altitude scales are held, m (DESIGN.md §4: floored at 3 m;
+/// Altitude below which the low-altitude scales are held, m (floored at 3 m;
 /// the MIL-F-8785C form is defined down to 10 ft).
 pub const MIN_ALTITUDE: f64 = 3.0;
 /// Top of the low-altitude form, m (1000 ft); higher altitudes are held at it.
 pub const MAX_ALTITUDE: f64 = 1000.0 * FT;
-/// Lowest convection speed V in the frozen-turbulence time scales L/V, m/s (DESIGN.md §4).
+/// Lowest convection speed V in the frozen-turbulence time scales L/V, m/s (frozen turbulence
+/// does not hold near hover).
 pub const MIN_SPEED: f64 = 2.0;
 /// Length over which the airframe averages gusts: the post-filter's corner is V / 0.8 m.
 pub const AVERAGING_LENGTH: f64 = 0.8;
@@ -262,8 +263,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn scales_at_2_m_match_notes_4() {
-        // notes §4 quotes the unfloored values at 2 m: L_u 15.4 m, σ_u 1.52 m/s, σ_w 0.77 m/s.
+    fn unfloored_scales_at_2_m() {
+        // The unfloored values at 2 m, light: L_u 15.4 m, σ_u 1.52 m/s, σ_w 0.77 m/s.
         let h = 2.0 / FT;
         let base: f64 = 0.177 + 0.000823 * h;
         assert!((h / base.powf(1.2) * FT - 15.4).abs() < 0.05);

@@ -3,7 +3,7 @@
 use super::{Inputs, PlantDerivative, PlantModel, PlantState, VehicleParams};
 use nalgebra::UnitQuaternion;
 
-/// The physics step the project runs at unless told otherwise: 1 ms (1 kHz, DESIGN.md §2).
+/// The physics step the project runs at unless told otherwise: 1 ms (1 kHz).
 pub const DEFAULT_DT: f64 = 1e-3;
 
 impl PlantModel {

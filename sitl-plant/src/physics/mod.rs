@@ -1,7 +1,8 @@
-//! The chapter's X-4 model (eqs. 2–5 with the errata of notes §0), integrated with RK4,
+//! The chapter's X-4 model (eqs. 2–5 with its misprints corrected, as listed in
+//! `docs/architecture.md`), integrated with RK4,
 //! with the ground, wind, faults and sensors around it.
 //!
-//! Conventions (DESIGN.md §2): world NED, body FRD, SI, `f64`; the attitude is a Hamilton
+//! Conventions: world NED, body FRD, SI, `f64`; the attitude is a Hamilton
 //! unit quaternion from body to world; rotors in PX4 quad-X order with the spin convention
 //! of [`autopilot::hal::px4_quad_x`]. Everything is deterministic: randomness comes only
 //! from generators seeded by (seed, vehicle index).

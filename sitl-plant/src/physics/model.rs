@@ -1,4 +1,5 @@
-//! The chapter's equations of motion, eqs. 2–5 with the errata of notes §0.
+//! The chapter's equations of motion, eqs. 2–5 with its misprints corrected (listed in
+//! `docs/architecture.md`).
 
 use super::{Inputs, PlantDerivative, PlantState, VehicleParams, WindCoupling};
 use autopilot::hal::{ROTOR_COUNT, RotorGeometry};

@@ -1,4 +1,5 @@
-//! The vehicle's physical constants: the X-4 set of notes §1.2 as the default.
+//! The vehicle's physical constants: an X-4 Flyer set as the default (its sources in
+//! `docs/architecture.md`).
 
 use autopilot::hal::{ROTOR_COUNT, RotorGeometry, px4_quad_x};
 use nalgebra::Matrix3;
@@ -28,7 +29,7 @@ pub struct Inertia {
 }
 
 impl Default for Inertia {
-    /// Pounds et al. 2010 as quoted in notes §1.2: diag(0.0820, 0.0845, 0.1377).
+    /// Pounds et al. 2010: diag(0.0820, 0.0845, 0.1377).
     fn default() -> Self {
         Inertia {
             ixx: 0.0820,
@@ -54,10 +55,10 @@ impl Inertia {
 
 /// Everything physical about one X-4: mass, inertia, rotors, motors, drag, environment.
 ///
-/// The defaults are the parameter set of notes §1.2 (mass and inertia from Pounds et al. 2010, rotor
-/// aerodynamics from the Robotics Toolbox X-4 model, the motor and drag values sized there from first principles),
-/// so a vehicle file need only name what it changes. Field names are the TOML keys; unknown
-/// keys are rejected so a misspelt override cannot be silently ignored.
+/// The defaults are an X-4 Flyer set (mass and inertia from Pounds et al. 2010, rotor aerodynamics
+/// from the Robotics Toolbox X-4 model, the motor and drag values sized from first principles), so
+/// a vehicle file need only name what it changes. Field names are the TOML keys; unknown keys are
+/// rejected so a misspelt override cannot be silently ignored.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VehicleParams {
@@ -75,7 +76,8 @@ pub struct VehicleParams {
     /// is kept so a file states a physically complete rotor and validation can reject a
     /// rotor of no size.
     pub rotor_radius: f64,
-    /// Rotor thrust coefficient c_rdf, m⁴: thrust F = (ρ/2)·c_rdf·Ω|Ω| (notes §0 erratum).
+    /// Rotor thrust coefficient c_rdf, m⁴: thrust F = (ρ/2)·c_rdf·Ω|Ω| (the chapter's
+    /// symbol list calls it a drag-torque coefficient in m⁵).
     pub thrust_coefficient: f64,
     /// Rotor drag-torque coefficient c_rdt, m⁵: aerodynamic torque (ρ/2)·c_rdt·Ω|Ω| (eq. 4).
     pub rotor_drag_coefficient: f64,
@@ -96,7 +98,7 @@ pub struct VehicleParams {
 }
 
 impl Default for VehicleParams {
-    /// The X-4 set of notes §1.2.
+    /// The X-4 Flyer set.
     fn default() -> Self {
         VehicleParams {
             mass: 4.34,
@@ -167,7 +169,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn derived_constants_match_notes_1_2() {
+    fn derived_constants_of_the_x4() {
         let p = VehicleParams::default();
         assert!((p.thrust_constant() - 1.3234e-5).abs() < 1e-9);
         assert!((p.drag_torque_constant() - 1.0697e-7).abs() < 1e-11);

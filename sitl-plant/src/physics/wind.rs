@@ -5,7 +5,7 @@ use autopilot::hal::TimeUs;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// How the wind enters the equations of motion (notes §4).
+/// How the wind enters the equations of motion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum WindCoupling {
     /// The chapter's: the air mass drifts the vehicle, ṗ = v + w, and drag acts on the
@@ -19,7 +19,7 @@ pub enum WindCoupling {
 
 /// A smooth gust pulse w = A/2·(1 − cos(2π(t − t₀)/T)) on [t₀, t₀ + T], zero elsewhere.
 ///
-/// C¹ in time (notes §4), so the disturbance observers' bounded-derivative assumption holds;
+/// C¹ in time, so the disturbance observers' bounded-derivative assumption holds;
 /// its peak is A at mid-pulse and its peak rate π|A|/T.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GustPulse {
@@ -46,7 +46,7 @@ impl GustPulse {
     }
 }
 
-/// Height over which the surface layer ramps the wind in, m (DESIGN.md §4).
+/// Height over which the surface layer ramps the wind in, m.
 pub const SURFACE_LAYER_DEPTH: f64 = 1.0;
 
 /// The scale of the surface layer at `altitude`: smoothstep(h / 1 m), 0 on the ground and

@@ -74,9 +74,9 @@ pub struct SimArgs {
     /// Log every K-th step.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     log_every: u64,
-    /// Format of the per-vehicle logs: `csv` (vehicle-<i>.csv, DESIGN.md §3) or `ulog`
-    /// (vehicle-<i>.ulg, PX4's binary log: the same columns as floats, for every step of a
-    /// swarm).
+    /// Format of the per-vehicle logs: `csv` (vehicle-<i>.csv, its columns listed in
+    /// docs/architecture.md) or `ulog` (vehicle-<i>.ulg, PX4's binary log: the same columns
+    /// as floats, for every step of a swarm).
     #[arg(long, value_enum, default_value_t = LogFormat::Csv)]
     log_format: LogFormat,
     /// Step the vehicles on N threads within each step (1: serial; results are bit-for-bit

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LogFormat {
-    /// The CSV of DESIGN.md §3 (`vehicle-<i>.csv`): a header line, then a line per row,
-    /// numbers in their shortest round-trip form.
+    /// The CSV (`vehicle-<i>.csv`, columns [`COLUMNS`](super::COLUMNS)): a header line, then a line
+    /// per row, numbers in their shortest round-trip form.
     #[default]
     #[value(help = "Text, one line per step, numbers with round-trip precision")]
     Csv,
