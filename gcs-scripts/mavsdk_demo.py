@@ -114,6 +114,9 @@ def main():
     ap.add_argument("--vehicles", type=int, default=3)
     ap.add_argument("--port-offset", type=int, default=0, help="the --port-offset x4 sitl was started with")
     a = ap.parse_args()
+    if a.vehicles > 10:
+        # from system id 10 on every API link pushes to 14549: one port, one Mavsdk for them all
+        ap.error("--vehicles above 10: systems 10 and up share 14549, so one Mavsdk per vehicle cannot listen")
     urls = [f"udpin://0.0.0.0:{14540 + a.port_offset + i}" for i in range(a.vehicles)]
     for url, r in zip(urls, fly_all(urls)):
         print(url, r)

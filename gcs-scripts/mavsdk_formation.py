@@ -51,6 +51,9 @@ def fly(vehicles: int = 3, port_offset: int = 0, side: float = 6.0, speed: float
         spacing: float = 3.0, log=print) -> dict:
     """Engages the formation, flies the leader vehicle's mission, returns what it measured:
     every sample's separation errors (m) while the mission flew, and its duration."""
+    if vehicles > 10:
+        # from system id 10 on every API link pushes to 14549: one port, one Mavsdk for them all
+        raise ValueError(f"{vehicles} vehicles: systems 10 and up share 14549, one Mavsdk per vehicle cannot listen")
     leader = mavutil.mavlink_connection(f"udpout:127.0.0.1:{14530 + port_offset}",
                                         source_system=255, source_component=190)
     sdks, telemetry = [], {}

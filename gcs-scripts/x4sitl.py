@@ -50,7 +50,8 @@ class Vehicle:
 
     @property
     def mavsdk_url(self) -> str:
-        """MAVSDK listens where the vehicle's API link pushes (PX4's 14540+i)."""
+        """MAVSDK listens where the vehicle's API link pushes (PX4's 14540+i, 14549 from system
+        id 10 on: one MAVSDK there sees every such vehicle, pick it by `get_system_id()`)."""
         return f"udpin://0.0.0.0:{self.api_push}"
 
     @property
@@ -100,15 +101,26 @@ def _ports_free(ports) -> bool:
             s.close()
 
 
+def api_push_port(sysid: int, offset: int = 0) -> int:
+    """Where system id `sysid` pushes its API link: PX4's 14540+sysid-1, capped at 14549."""
+    return 14540 + offset + min(sysid - 1, 9)
+
+
+def swarm_ports(vehicles: int, offset: int) -> set:
+    """Every port of a swarm, bound and pushed (PX4 layout), with the formation leader's."""
+    # from system id 10 on the API pushes share 14549: a set, not a list
+    ports = {14550 + offset, 14530 + offset}
+    for i in range(vehicles):
+        ports |= {api_push_port(i + 1, offset), 14580 + offset + i, 18570 + offset + i}
+    return ports
+
+
 def free_offset(vehicles: int) -> int:
     """A --port-offset whose every port (bound and pushed, PX4 layout) is free right now."""
     rng = random.Random(os.getpid() ^ time.monotonic_ns())
     for _ in range(200):
         off = rng.randrange(1000, 40000, 10)
-        # vehicle 10 and up push their API link into the GCS port's range: a set, not a list
-        ports = {14550 + off, 14530 + off}  # 14530: the formation leader
-        for i in range(vehicles):
-            ports |= {14540 + off + i, 14580 + off + i, 18570 + off + i}
+        ports = swarm_ports(vehicles, off)
         if max(ports) < 65000 and _ports_free(sorted(ports)):
             return off
     raise RuntimeError("no free port block found for x4 sitl")

@@ -57,7 +57,7 @@ use autopilot::vehicle::TangentPlane;
 use std::net::SocketAddr;
 
 /// PX4-style port of the formation leader's own socket, before `--port-offset`: below the
-/// whole PX4 SITL layout (14540+i, 14550, 14580+i, 18570+i), so it never collides with a
+/// whole PX4 SITL layout (14540-14549, 14550, 14580+i, 18570+i), so it never collides with a
 /// vehicle however large the swarm.
 pub const LEADER_PORT: u16 = 14530;
 

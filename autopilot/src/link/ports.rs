@@ -1,9 +1,21 @@
-//! Which UDP ports each vehicle binds and pushes to (DESIGN.md §5), distinct for any swarm.
+//! Which UDP ports each vehicle binds and pushes to: PX4's SITL layout, distinct for any swarm.
 //!
-//! PX4's layout: vehicle i binds its API link on 14580+i and pushes to 14540+i (where MAVSDK
-//! listens), and binds its GCS link on 18570+i and pushes to 14550 (QGroundControl). From
-//! i = 40 on, 14540+i is another vehicle's API port; so when the swarm is that large the bound
-//! blocks move above every push target, and the start-up table shows where.
+//! PX4's `px4-rc.mavlink` for instance i (system id i+1), every port plus `--port-offset`: the
+//! API (offboard) link binds 14580+i and pushes to 14540+i, where MAVSDK listens; the GCS link
+//! binds 18570+i and pushes to 14550, where QGroundControl listens. From instance 10 (system
+//! id 11) on, every API link pushes to 14549 ("use the same ports for more than 10 instances to
+//! avoid port overlaps"): uncapped, system id 11 would push its API link into the ground
+//! stations' 14550, where they would see that vehicle twice (its GCS link and an API-rate
+//! second link), 12 and up into 14551.., and from instance 40 on into the API bind ports
+//! (14540+40 = 14580). MAVSDK listening on 14549 therefore sees system 10 and every one above
+//! it as several systems on one connection, which it supports.
+//!
+//! With the cap every push target lies in 14540-14550, below both bound blocks, and the API
+//! bind block of the largest swarm (14580-14828) ends far below the GCS one (18570..). So the
+//! bound blocks always stay at PX4's places and no bound port is ever a push target or another
+//! vehicle's bound port, for every swarm size and offset; uncapped, they had to move above the
+//! push targets from 41 vehicles on. The `const` assertions below keep that true if a base
+//! changes.
 
 use std::net::{IpAddr, SocketAddr};
 
@@ -11,10 +23,31 @@ use std::net::{IpAddr, SocketAddr};
 pub const API_BIND_BASE: u16 = 14580;
 /// PX4's first API push port (MAVSDK's default listen port).
 pub const API_PUSH_BASE: u16 = 14540;
+/// PX4's API push port of system id 10 and every one above it: the last port below the ground
+/// stations' [`GCS_PUSH`], so no API link ever pushes there.
+pub const API_PUSH_LAST: u16 = 14549;
 /// PX4's first GCS bind port.
 pub const GCS_BIND_BASE: u16 = 18570;
 /// The ground stations' port.
 pub const GCS_PUSH: u16 = 14550;
+/// Most vehicles in one swarm: system ids 1-249, as 250 is the formation leader's.
+pub const MAX_VEHICLES: usize = 249;
+
+// Why the bound blocks never need to move: the push targets (API pushes and the GCS push)
+// lie below the API bind block, and the largest API bind block ends below the GCS one.
+const _: () = {
+    assert!(API_PUSH_LAST == API_PUSH_BASE + 9);
+    assert!(API_PUSH_LAST < GCS_PUSH);
+    assert!(GCS_PUSH < API_BIND_BASE);
+    assert!(API_BIND_BASE as usize + MAX_VEHICLES <= GCS_BIND_BASE as usize);
+};
+
+/// The API push port (before the offset) of the vehicle with MAVLink system id `system_id`:
+/// PX4's 14540+s-1 while s <= 10, then [`API_PUSH_LAST`] for every vehicle.
+pub fn api_push_port(system_id: u8) -> u16 {
+    let instance = u16::from(system_id.saturating_sub(1));
+    (API_PUSH_BASE + instance).min(API_PUSH_LAST)
+}
 
 /// The ports of one vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -25,7 +58,7 @@ pub struct VehiclePorts {
     pub system_id: u8,
     /// API link: bound here...
     pub api_bind: SocketAddr,
-    /// ... and pushing here.
+    /// ... and pushing here ([`api_push_port`]).
     pub api_push: SocketAddr,
     /// GCS link: bound here...
     pub gcs_bind: SocketAddr,
@@ -51,71 +84,41 @@ pub enum PortError {
     },
 }
 
-/// Every vehicle's ports, and whether the bound blocks had to move.
+/// Every vehicle's ports, at PX4's places.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct PortPlan {
     /// One entry per vehicle.
     pub vehicles: Vec<VehiclePorts>,
-    /// The bound blocks differ from PX4's layout (large swarm).
-    pub moved: bool,
-}
-
-fn overlaps(a: (u32, u32), b: (u32, u32)) -> bool {
-    a.0 < b.1 && b.0 < a.1
 }
 
 impl PortPlan {
-    /// The plan for `n` vehicles, every port shifted by `offset`, bound on `bind`; pushes go to
-    /// `push_host` (127.0.0.1 normally, or `bind` if it is a specific address).
+    /// The plan for `n` vehicles (system ids 1..=n), every port shifted by `offset`, bound on
+    /// `bind`; pushes go to `push_host` (127.0.0.1 normally, or `bind` if it is a specific
+    /// address).
     pub fn new(n: usize, offset: u16, bind: IpAddr, push_host: IpAddr) -> Result<Self, PortError> {
-        if n > 249 {
+        if n > MAX_VEHICLES {
             return Err(PortError::TooManyVehicles(n));
         }
-        let nn = n as u32;
-        let o = u32::from(offset);
-        let push = (
-            u32::from(API_PUSH_BASE) + o,
-            u32::from(API_PUSH_BASE) + o + nn,
-        );
-        let gcs_push = (u32::from(GCS_PUSH) + o, u32::from(GCS_PUSH) + o + 1);
-        let mut api = (
-            u32::from(API_BIND_BASE) + o,
-            u32::from(API_BIND_BASE) + o + nn,
-        );
-        let mut gcs = (
-            u32::from(GCS_BIND_BASE) + o,
-            u32::from(GCS_BIND_BASE) + o + nn,
-        );
-        let clash = |b: (u32, u32), others: &[(u32, u32)]| others.iter().any(|x| overlaps(b, *x));
-        let mut moved = false;
-        if clash(api, &[push, gcs_push, gcs]) {
-            // the first free block above every push target
-            api = (push.1.max(gcs_push.1), push.1.max(gcs_push.1) + nn);
-            moved = true;
-        }
-        if clash(gcs, &[push, gcs_push, api]) {
-            let start = api.1.max(push.1);
-            gcs = (start, start + nn);
-            moved = true;
-        }
-        if gcs.1.max(api.1).max(push.1) > 65_536 {
+        // the GCS bind block is the highest (see the module's assertions)
+        let highest = u32::from(GCS_BIND_BASE) + u32::from(offset) + n.max(1) as u32 - 1;
+        if highest > u32::from(u16::MAX) {
             return Err(PortError::NoRoom { n, offset });
         }
-        let at = |ip: IpAddr, p: u32| SocketAddr::new(ip, p as u16);
+        let at = |ip: IpAddr, base: u16, k: usize| SocketAddr::new(ip, base + offset + k as u16);
         let vehicles = (0..n)
             .map(|i| {
-                let k = i as u32;
+                let system_id = (i + 1) as u8;
                 VehiclePorts {
                     index: i,
-                    system_id: (i + 1) as u8,
-                    api_bind: at(bind, api.0 + k),
-                    api_push: at(push_host, push.0 + k),
-                    gcs_bind: at(bind, gcs.0 + k),
-                    gcs_push: at(push_host, gcs_push.0),
+                    system_id,
+                    api_bind: at(bind, API_BIND_BASE, i),
+                    api_push: at(push_host, api_push_port(system_id), 0),
+                    gcs_bind: at(bind, GCS_BIND_BASE, i),
+                    gcs_push: at(push_host, GCS_PUSH, 0),
                 }
             })
             .collect();
-        Ok(PortPlan { vehicles, moved })
+        Ok(PortPlan { vehicles })
     }
 }
 
@@ -128,35 +131,153 @@ mod tests {
         IpAddr::from([127, 0, 0, 1])
     }
 
+    /// The largest offset a swarm of `n` fits with: its last GCS bind port is 65535.
+    fn max_offset(n: usize) -> u16 {
+        u16::MAX - GCS_BIND_BASE - (n as u16 - 1)
+    }
+
+    /// (system id, API bind, API push, GCS bind, GCS push) of vehicle `i`, without the offset.
+    fn ports(p: &PortPlan, i: usize, offset: u16) -> (u8, u16, u16, u16, u16) {
+        let v = &p.vehicles[i];
+        (
+            v.system_id,
+            v.api_bind.port() - offset,
+            v.api_push.port() - offset,
+            v.gcs_bind.port() - offset,
+            v.gcs_push.port() - offset,
+        )
+    }
+
+    /// Every vehicle at PX4's places; every bound port distinct and never a push target; no
+    /// API link pushing to the ground stations' port.
+    fn check(p: &PortPlan, offset: u16, what: &str) {
+        for (i, v) in p.vehicles.iter().enumerate() {
+            let k = i as u16;
+            let api_push = (14540 + k).min(14549);
+            assert_eq!(
+                ports(p, i, offset),
+                ((i + 1) as u8, 14580 + k, api_push, 18570 + k, 14550),
+                "{what}: vehicle {i}"
+            );
+            assert_ne!(v.api_push, v.gcs_push, "{what}: vehicle {i}");
+        }
+        let bound: Vec<u16> = p
+            .vehicles
+            .iter()
+            .flat_map(|v| [v.api_bind.port(), v.gcs_bind.port()])
+            .collect();
+        let unique: HashSet<u16> = bound.iter().copied().collect();
+        assert_eq!(unique.len(), bound.len(), "{what}: a bound port repeats");
+        let pushed: HashSet<u16> = p
+            .vehicles
+            .iter()
+            .flat_map(|v| [v.api_push.port(), v.gcs_push.port()])
+            .collect();
+        assert!(
+            unique.is_disjoint(&pushed),
+            "{what}: a bound port is pushed to"
+        );
+    }
+
     #[test]
-    fn small_swarms_use_px4_ports_and_large_ones_stay_distinct() {
+    fn small_swarms_use_px4_ports() {
         let p = PortPlan::new(3, 0, lo(), lo()).unwrap();
-        assert!(!p.moved);
-        assert_eq!(p.vehicles[2].api_bind.port(), 14582);
-        assert_eq!(p.vehicles[2].api_push.port(), 14542);
-        assert_eq!(p.vehicles[2].gcs_bind.port(), 18572);
-        assert_eq!(p.vehicles[2].gcs_push.port(), 14550);
-        assert_eq!(p.vehicles[2].system_id, 3);
-        for n in [40, 41, 100, 249] {
-            for offset in [0, 1000, 30_000] {
+        assert_eq!(ports(&p, 2, 0), (3, 14582, 14542, 18572, 14550));
+        check(&p, 0, "n=3");
+    }
+
+    #[test]
+    fn api_pushes_stop_at_14549_from_system_id_11() {
+        assert_eq!(api_push_port(1), 14540);
+        assert_eq!(api_push_port(9), 14548);
+        assert_eq!(api_push_port(10), 14549);
+        assert_eq!(api_push_port(11), 14549);
+        assert_eq!(api_push_port(249), 14549);
+        // ten vehicles: each its own API push port, as before the cap
+        let p = PortPlan::new(10, 0, lo(), lo()).unwrap();
+        let pushes: HashSet<u16> = p.vehicles.iter().map(|v| v.api_push.port()).collect();
+        assert_eq!(pushes, (14540..=14549).collect());
+    }
+
+    #[test]
+    fn instances_9_10_11_and_the_former_block_move_in_one_swarm() {
+        // 41 vehicles: the first swarm whose bound blocks moved before the cap (instance 40
+        // pushed to 14580, instance 0's API bind port); 249: the largest
+        for n in [41, 100, MAX_VEHICLES] {
+            for offset in [0, 1, 7, 1000, 30_000, max_offset(n)] {
+                let what = format!("n={n} offset {offset}");
                 let p = PortPlan::new(n, offset, lo(), lo()).unwrap();
-                assert_eq!(p.moved, n > 40, "n={n}");
-                let bound: Vec<u16> = p
-                    .vehicles
-                    .iter()
-                    .flat_map(|v| [v.api_bind.port(), v.gcs_bind.port()])
-                    .collect();
-                let pushed: HashSet<u16> = p
-                    .vehicles
-                    .iter()
-                    .flat_map(|v| [v.api_push.port(), v.gcs_push.port()])
-                    .collect();
-                let unique: HashSet<u16> = bound.iter().copied().collect();
-                assert_eq!(unique.len(), bound.len(), "n={n}");
-                assert!(unique.is_disjoint(&pushed), "n={n}");
+                assert_eq!(
+                    ports(&p, 0, offset),
+                    (1, 14580, 14540, 18570, 14550),
+                    "{what}"
+                );
+                assert_eq!(
+                    ports(&p, 9, offset),
+                    (10, 14589, 14549, 18579, 14550),
+                    "{what}"
+                );
+                assert_eq!(
+                    ports(&p, 10, offset),
+                    (11, 14590, 14549, 18580, 14550),
+                    "{what}"
+                );
+                assert_eq!(
+                    ports(&p, 11, offset),
+                    (12, 14591, 14549, 18581, 14550),
+                    "{what}"
+                );
+                assert_eq!(
+                    ports(&p, 40, offset),
+                    (41, 14620, 14549, 18610, 14550),
+                    "{what}"
+                );
+                let last = n - 1;
+                assert_eq!(
+                    ports(&p, last, offset),
+                    (
+                        n as u8,
+                        14580 + last as u16,
+                        14549,
+                        18570 + last as u16,
+                        14550
+                    ),
+                    "{what}"
+                );
+                check(&p, offset, &what);
             }
         }
-        assert!(PortPlan::new(250, 0, lo(), lo()).is_err());
+    }
+
+    #[test]
+    fn every_swarm_size_keeps_px4_places_for_every_offset() {
+        for n in 1..=MAX_VEHICLES {
+            for offset in [0, 1, 3000, max_offset(n)] {
+                let p = PortPlan::new(n, offset, lo(), lo()).unwrap();
+                assert_eq!(p.vehicles.len(), n);
+                check(&p, offset, &format!("n={n} offset {offset}"));
+            }
+        }
+    }
+
+    #[test]
+    fn too_many_vehicles_or_too_large_an_offset_is_refused() {
+        assert_eq!(
+            PortPlan::new(250, 0, lo(), lo()),
+            Err(PortError::TooManyVehicles(250))
+        );
+        // 249 vehicles end at 18570 + 248 + offset: 46717 is the largest offset that fits
+        assert_eq!(max_offset(249), 46_717);
+        assert!(PortPlan::new(249, 46_717, lo(), lo()).is_ok());
+        assert_eq!(
+            PortPlan::new(249, 46_718, lo(), lo()),
+            Err(PortError::NoRoom {
+                n: 249,
+                offset: 46_718
+            })
+        );
+        assert!(PortPlan::new(1, 46_965, lo(), lo()).is_ok());
+        assert!(PortPlan::new(1, 46_966, lo(), lo()).is_err());
         assert!(PortPlan::new(100, 60_000, lo(), lo()).is_err());
     }
 }

@@ -4,7 +4,7 @@
 use crate::CliError;
 use anyhow::Context;
 use autopilot::formation::FormationGeometry;
-use autopilot::link::ports::PortPlan;
+use autopilot::link::ports::{PortPlan, VehiclePorts};
 use autopilot::link::signing::{Signing, clock_now, load_key};
 use autopilot::vehicle::TangentPlane;
 use sitl_plant::harness::Scenario;
@@ -95,9 +95,6 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
             k.display()
         );
     }
-    if plan.moved {
-        s += "note: more than 40 vehicles: the bound ports moved above the push targets (PX4's layout would collide)\n";
-    }
     s += "vehicle sysid api_bind              api_push              gcs_bind              gcs_push\n";
     for v in &plan.vehicles {
         s += &format!(
@@ -119,13 +116,34 @@ fn table(plan: &PortPlan, args: &SitlArgs) -> String {
     );
     for v in &plan.vehicles {
         s += &format!(
-            "  vehicle {}: MAVSDK Mavsdk.add_any_connection('udpin://0.0.0.0:{}')  pymavlink mavutil.mavlink_connection('udpout:{}')\n",
+            "  vehicle {}: MAVSDK Mavsdk.add_any_connection('udpin://0.0.0.0:{}')  pymavlink mavutil.mavlink_connection('udpout:{}')",
             v.system_id,
             v.api_push.port(),
             v.gcs_bind
         );
+        if let Some((first, last)) = sharing_api_push(plan, v) {
+            s += &format!(
+                "  ({} is shared by systems {first}-{last}, as in PX4: MAVSDK there sees them as several systems on one connection; pick one by get_system_id())",
+                v.api_push.port()
+            );
+        }
+        s += "\n";
     }
     s
+}
+
+/// The first and last system id pushing their API link where `v` does, if others do too:
+/// PX4's cap puts system id 10 and every one above it on 14549, so a MAVSDK listening there
+/// must pick its vehicle from several systems rather than take the first autopilot.
+fn sharing_api_push(plan: &PortPlan, v: &VehiclePorts) -> Option<(u8, u8)> {
+    let mut ids = plan
+        .vehicles
+        .iter()
+        .filter(|w| w.api_push == v.api_push)
+        .map(|w| w.system_id);
+    let first = ids.next()?;
+    let last = ids.next_back()?;
+    Some((first, last))
 }
 
 /// Runs the swarm until Ctrl-C or SIGTERM.
@@ -268,7 +286,7 @@ fn leader_bind(plan: &PortPlan, args: &SitlArgs) -> SocketAddr {
 }
 
 /// The formation leader reaches vehicle i on its GCS socket (PX4's 18570+i), as a ground
-/// station does; it binds a port of its own ([`leader_bind`]), never 14540+i or 14550.
+/// station does; it binds a port of its own ([`leader_bind`]), never 14540-14549 or 14550.
 fn leader_config(
     plan: &PortPlan,
     flight: Option<ScenarioFlight>,
@@ -345,5 +363,27 @@ mod speed_tests {
         for bad in ["0", "-1", "nan", "inf", "fast"] {
             assert!(parse_speed(bad).is_err(), "{bad} accepted");
         }
+    }
+}
+
+#[cfg(test)]
+mod connect_tests {
+    use super::{PortPlan, sharing_api_push};
+
+    #[test]
+    fn the_connect_hints_name_the_systems_sharing_14549() {
+        let lo = "127.0.0.1".parse().unwrap();
+        let shared = |n: usize| -> Vec<Option<(u8, u8)>> {
+            let plan = PortPlan::new(n, 1000, lo, lo).unwrap();
+            let hint = |v| sharing_api_push(&plan, v);
+            plan.vehicles.iter().map(hint).collect()
+        };
+        // ten vehicles: each its own API push port (14540-14549)
+        assert!(shared(10).iter().all(Option::is_none));
+        // twelve: 1-9 their own, 10-12 on 14549 (+ the offset)
+        let twelve = shared(12);
+        assert!(twelve[..9].iter().all(Option::is_none));
+        assert_eq!(twelve[9..], [Some((10, 12)); 3]);
+        assert_eq!(shared(249)[248], Some((10, 249)));
     }
 }
