@@ -160,7 +160,7 @@ def sitl(vehicles: int = 3, speed: float = 1.0, args=(), timeout: float = 20.0,
     """Runs `x4 sitl` with `vehicles` vehicles on free ports until the block exits."""
     exe = pathlib.Path(x4) if x4 else binary()
     if not exe.exists():
-        raise FileNotFoundError(f"x4 binary not found at {exe}; run: cargo build --release -p sitl-plant")
+        raise FileNotFoundError(f"x4 binary not found at {exe}; run: cargo build --release -p x4-cli")
     offset = free_offset(vehicles)
     cmd = [str(exe), "sitl", "--vehicles", str(vehicles), "--speed", str(speed),
            "--port-offset", str(offset), *map(str, args)]

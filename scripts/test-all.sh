@@ -14,7 +14,7 @@ cargo check -p autopilot --no-default-features
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace
 
 # The end-to-end suite drives the release binary, as a user would.
-cargo build --release -p sitl-plant --bin x4
+cargo build --release -p x4-cli --bin x4
 # Its SITL tests fly at real time: let the kernel write the builds' gigabytes out first, so
 # its writeback does not compete with them for the two cores.
 sync

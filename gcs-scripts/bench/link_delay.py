@@ -13,7 +13,7 @@ vehicle time to wall time, and the fastest report of thousands arrived within a 
 of a millisecond. So each figure is the true delay plus that fastest downlink, and up to
 1 ms of report spacing.
 
-    cargo build --release -p sitl-plant
+    cargo build --release -p x4-cli
     gcs-scripts/.venv/bin/python gcs-scripts/bench/link_delay.py [--vehicles 3] [--count 300]
 """
 

@@ -11,7 +11,7 @@ around `Environment.run`, x4's from its summary.json (`vehicle_seconds_per_cpu_s
 simulation only, no output). The ratio x4 / RotorPy is printed last.
 
     pip install -r gcs-scripts/bench/requirements.txt
-    cargo build --release -p sitl-plant
+    cargo build --release -p x4-cli
     python gcs-scripts/bench/peer_rotorpy.py [--x4 target/release/x4] [--repeat 3]
 """
 
@@ -81,7 +81,7 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3, help="runs of each; the best is kept")
     a = ap.parse_args()
     if not a.x4.exists():
-        print(f"{a.x4} not found: cargo build --release -p sitl-plant", file=sys.stderr)
+        print(f"{a.x4} not found: cargo build --release -p x4-cli", file=sys.stderr)
         return 2
     peer = max(rotorpy_rate() for _ in range(a.repeat))
     ours = max(x4_rate(a.x4) for _ in range(a.repeat))

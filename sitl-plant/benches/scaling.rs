@@ -13,7 +13,7 @@ use sitl_plant::harness::log::Row;
 use sitl_plant::harness::{CpuClock, RowSink, RunOptions, builtin, run};
 use std::time::{Duration, Instant};
 
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../../cli/assets/DejaVuSans.ttf");
 
 struct ThreadClock(Instant);
 

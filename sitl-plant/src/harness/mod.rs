@@ -1,9 +1,8 @@
 //! The harness: runs autopilots against the plant in lockstep, logs every step, computes
-//! the figures of merit and draws the chapter's figures.
+//! the figures of merit (the `x4` binary draws the chapter's figures from them).
 
 pub mod builtin;
 pub mod commands;
-pub mod figures;
 pub mod log;
 pub mod metrics;
 pub mod run;

@@ -7,19 +7,26 @@ use std::path::{Path, PathBuf};
 
 /// The file format of the per-vehicle logs; also the choices of `x4 sim --log-format`
 /// (`csv`, `ulog`), whose `--help` lines are the `help` strings below.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum LogFormat {
     /// The CSV (`vehicle-<i>.csv`, columns [`COLUMNS`](super::COLUMNS)): a header line, then a line
     /// per row, numbers in their shortest round-trip form.
     #[default]
-    #[value(help = "Text, one line per step, numbers with round-trip precision")]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "Text, one line per step, numbers with round-trip precision")
+    )]
     Csv,
     /// PX4's ULog (`vehicle-<i>.ulg`): one `vehicle_step` record per row, the numbers as
     /// `float`s like PX4's topics; a quarter of the bytes and nothing to format, so every
     /// step of a swarm can be logged.
-    #[value(
-        help = "PX4's ULog: one `vehicle_step` record per step (pyulog, PlotJuggler, Flight Review)"
+    #[cfg_attr(
+        feature = "clap",
+        value(
+            help = "PX4's ULog: one `vehicle_step` record per step (pyulog, PlotJuggler, Flight Review)"
+        )
     )]
     Ulog,
 }

@@ -13,6 +13,7 @@ macro_rules! say {
 }
 
 mod batch;
+mod figures;
 mod formation;
 mod sim;
 mod sitl;

@@ -1,10 +1,10 @@
 //! `x4 sim`: one scenario headless, as fast as the CPU allows.
 
 use crate::CliError;
+use crate::figures::{formation_figures, vehicle_figures};
 use anyhow::Context;
 use autopilot::control::ControllerKind;
 use indicatif::{ProgressBar, ProgressStyle};
-use sitl_plant::harness::figures::{formation_figures, vehicle_figures};
 use sitl_plant::harness::log::{LogFormat, LogSet, Row};
 use sitl_plant::harness::metrics::neighbour_pairs;
 use sitl_plant::harness::{BUILTIN, CpuClock, RowSink, RunOptions, Scenario, builtin, run};

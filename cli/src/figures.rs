@@ -1,12 +1,12 @@
 //! The chapter's figures (its figures 9–25), drawn from a run's logs with plotters, as PNG
 //! and SVG, with titles, axis labels and units.
 
-use super::log::{Row, col};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use sitl_plant::harness::log::{Row, col};
 use std::path::Path;
 
-const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const PALETTE: [RGBColor; 4] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
