@@ -2,7 +2,7 @@
 //! PARAM_REQUEST_READ, PARAM_SET with the PARAM_VALUE echo, PARAM_ERROR and a STATUSTEXT
 //! naming the field on refusal) and the formation's COMMAND_LONG commands, ACKed.
 
-use crate::commands::{FormCommand, parse};
+use crate::form_commands::{FormCommand, parse};
 use crate::messages::LEADER_SYSTEM;
 use crate::params::{FORM_PARAM_COUNT, FormParam, FormParamError, FormParams};
 use crate::state::{Leader, Phase};

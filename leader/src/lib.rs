@@ -35,7 +35,7 @@
 //! assert!(sent.iter().any(|t| t.to == vehicle));
 //! ```
 
-mod commands;
+mod form_commands;
 mod ground;
 mod messages;
 mod params;
@@ -45,7 +45,7 @@ mod shell;
 mod state;
 mod sync;
 
-pub use commands::{FORM_COMMANDS, FormCommand};
+pub use form_commands::{FORM_COMMANDS, FormCommand};
 pub use messages::{Framer, LEADER_COMPONENT, LEADER_SYSTEM, ParamValue};
 pub use params::{FORM_PARAM_COUNT, FormParam, FormParams};
 pub use phases::free_formation;
