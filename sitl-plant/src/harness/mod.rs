@@ -2,11 +2,11 @@
 //! the figures of merit (the `x4` binary draws the chapter's figures from them).
 
 pub mod builtin;
-pub mod commands;
 pub mod log;
 pub mod metrics;
 pub mod run;
 pub mod scenario;
+pub mod setpoint_program;
 pub mod sitl;
 pub mod sweep;
 pub mod world;

@@ -18,12 +18,12 @@
 //! the same job on one thread, vehicle after vehicle. The metrics observe a step's samples
 //! on the stepping thread while the crew flies the next step.
 
-use super::commands::{Command, CommandSource};
 use super::log::{COLUMNS, LogSettings, Row};
 use super::metrics::{
     ClosestApproach, LayoutChange, MetricSample, MetricsRecorder, PairMetrics, VehicleMetrics,
 };
 use super::scenario::Scenario;
+use super::setpoint_program::{Command, CommandSource};
 use super::world::SimAgent;
 use agent::{Agent, Report};
 use autopilot::control::{AirframeModel, ControllerKind, FlightController};

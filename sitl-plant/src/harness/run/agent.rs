@@ -1,9 +1,9 @@
 //! One vehicle of a headless run: everything its part of a step reads and writes, and
 //! the log row it fills.
 
-use super::super::commands::Command;
 use super::super::log::{Row, col};
 use super::super::metrics::MetricSample;
+use super::super::setpoint_program::Command;
 use super::super::world::{SimAgent, StepOutcome};
 use autopilot::control::{ControllerDiagnostics, FlightController, Setpoint};
 use autopilot::formation::VehicleFix;

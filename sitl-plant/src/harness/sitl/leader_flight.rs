@@ -3,8 +3,8 @@
 //! parameter sets and MAV_CMD_INJECT_FAILURE commands a ground station would send, so the
 //! physics changes only through the vehicles' own MAVLink surface.
 
-use crate::harness::commands::CommandSource;
 use crate::harness::scenario::{CouplingChoice, FaultChoice, Scenario, TurbulenceChoice};
+use crate::harness::setpoint_program::CommandSource;
 use x4_leader::{LeaderAction, MavCmd, ParamValue, ScenarioFlight, TimedAction};
 
 /// MAV_CMD_INJECT_FAILURE's unit for motors.
