@@ -3,11 +3,11 @@
 
 #![allow(deprecated)] // PING, DATA_STREAM: deprecated upstream, still used by clients
 
-use super::commands::LinkCommand;
 use super::endpoint::Endpoint;
 use super::frames::{ack_result, command_ack};
 use super::host::ReplyTo;
 use super::inbound::ReplyKind;
+use super::mav_cmd::LinkCommand;
 use super::outbound::{autopilot_version, home_position, param_value, status_text, stream};
 use super::rates::ids;
 use crate::vehicle::{Response, Severity, VehicleEvent};

@@ -7,8 +7,8 @@
 //! accepted.
 #![allow(deprecated)]
 
-use super::commands::{LinkCommand, translate_command};
 use super::frames::command_header;
+use super::mav_cmd::{LinkCommand, translate_command};
 use super::outbound::AUTOPILOT_COMPONENT;
 use super::setpoints::{global_setpoint, local_setpoint};
 use crate::vehicle::{MissionItem, ParamQuery, TangentPlane, Telemetry, VehicleCommand};

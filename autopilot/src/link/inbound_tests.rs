@@ -6,7 +6,7 @@
 
 use super::*;
 use crate::hal::TimeUs;
-use crate::link::commands::LinkCommand;
+use crate::link::mav_cmd::LinkCommand;
 use crate::vehicle::{FlightMode, LandedState, MissionProgress, OffboardSetpoint};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -253,7 +253,7 @@ fn datagrams_decode_frame_by_frame_and_bad_ones_are_skipped_or_named() {
 
 #[test]
 fn positional_command_ints_in_a_non_global_frame_are_denied_naming_the_frame() {
-    use crate::link::commands::{Cmd, translate_command};
+    use crate::link::mav_cmd::{Cmd, translate_command};
     let plane = TangentPlane::default();
     for (frame, ok) in [
         (6, true),

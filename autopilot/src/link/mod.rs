@@ -6,12 +6,12 @@
 #![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 mod answers;
-pub mod commands;
 pub mod endpoint;
 pub mod frames;
 pub mod heartbeats;
 pub mod host;
 pub mod inbound;
+pub mod mav_cmd;
 pub mod outbound;
 pub mod peers;
 pub mod ports;

@@ -7,12 +7,12 @@
 #![allow(dead_code)]
 
 use autopilot::hal::TimeUs;
-use autopilot::link::commands::LinkCommand;
 use autopilot::link::frames::{ack_result, command_ack, encode};
 use autopilot::link::heartbeats::classify;
 use autopilot::link::host::HostBus;
 use autopilot::link::host::{Outgoing, ReplyTo, Request, VehicleLink, bus};
 use autopilot::link::inbound::{Inbound, ReplyKind, addressed_to, translate};
+use autopilot::link::mav_cmd::LinkCommand;
 use autopilot::link::outbound::{heartbeat, home_position, status_text, stream};
 use autopilot::link::rates::{LinkKind, ids};
 use autopilot::vehicle::{TangentPlane, Telemetry, VehicleCommand, VehicleEvent};

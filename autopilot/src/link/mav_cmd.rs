@@ -1,5 +1,5 @@
-//! COMMAND_LONG and COMMAND_INT as one shape, and what each command id means: a vehicle
-//! command, something the link answers itself, or UNSUPPORTED (never silence).
+//! COMMAND_LONG and COMMAND_INT as one shape, and what each command id (MAV_CMD) means: a
+//! vehicle command, something the link answers itself, or UNSUPPORTED (never silence).
 
 use super::inbound::{Inbound, ReplyKind};
 use crate::vehicle::{Altitude, Geodetic, TangentPlane, Telemetry, VehicleCommand};
