@@ -14,7 +14,7 @@
 
 mod assignment;
 mod avoidance;
-mod geometry;
+mod lattice;
 mod layout;
 mod path;
 mod plan;
@@ -30,7 +30,7 @@ mod runtime_tests;
 
 pub use assignment::least_cost_assignment;
 pub use avoidance::{Avoidance, SpatialGrid};
-pub use geometry::{FormationGeometry, SlotIndex};
+pub use lattice::{FormationGeometry, SlotIndex};
 pub use layout::{ENTRY_CLIMB_SPEED, FrameAlign, Layout, LayoutInputs, Role, blend, entry_time};
 pub use path::{LeaderPath, SinusoidPath};
 pub use plan::{
