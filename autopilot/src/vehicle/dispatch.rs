@@ -1,7 +1,6 @@
 //! How the vehicle answers each command: checks first (every refusal says why), then the
 //! change of mode or state. Applied at a step boundary, never mid-tick.
 
-use super::autopilot::{Motors, Vehicle};
 use super::command::{
     Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, VehicleCommand,
     VehicleEvent,
@@ -13,6 +12,7 @@ use super::mode::FlightMode;
 use super::offboard::invalid_field;
 use super::params::ParamOwner;
 use super::settings::Settings;
+use super::state::{Motors, Vehicle};
 use crate::control::FlightController;
 
 /// Fastest horizontal speed a command may ask for, m/s: the top of MPC_XY_CRUISE's range, so

@@ -12,9 +12,9 @@
 //!   in Offboard: Hold, then Land after FMN_LDR_LAND_T more seconds unless the leader is
 //!   back or the operator has taken over (any mode change clears the failsafe).
 
-use super::autopilot::Vehicle;
 use super::command::Severity;
 use super::mode::FlightMode;
+use super::state::Vehicle;
 use crate::hal::TimeUs;
 
 /// Who a HEARTBEAT came from, as the link classifies it.

@@ -6,9 +6,9 @@
 //! field and the limit named; and a vehicle that crosses it anyway (velocity setpoints, wind,
 //! a fence shrunk in flight) triggers GF_ACTION once per breach.
 
-use super::autopilot::Vehicle;
 use super::command::Severity;
 use super::mode::FlightMode;
+use super::state::Vehicle;
 use crate::hal::TimeUs;
 use nalgebra::Vector3;
 

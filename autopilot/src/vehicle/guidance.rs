@@ -1,13 +1,13 @@
 //! What each flight mode tells the controller, tick by tick: climbs, legs, holds, the landing
 //! descent with touchdown detection, RTL's stages, mission items and offboard setpoints.
 
-use super::autopilot::Vehicle;
 use super::command::{Severity, VehicleEvent};
 use super::leg::Leg;
 use super::mission::{
     DO_CHANGE_SPEED, NAV_LAND, NAV_LOITER_TIME, NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_TAKEOFF,
 };
 use super::mode::{FlightMode, LandedState};
+use super::state::Vehicle;
 use crate::control::Setpoint;
 use crate::hal::TimeUs;
 use nalgebra::Vector3;

@@ -5,9 +5,9 @@
 //! vehicle's crash detector would from its accelerometers. A crashed vehicle says so
 //! (STATUSTEXT, HEARTBEAT system_status MAV_STATE_EMERGENCY) until it is armed again.
 
-use super::autopilot::Vehicle;
 use super::command::Severity;
 use super::mode::FlightMode;
+use super::state::Vehicle;
 use crate::hal::TimeUs;
 
 /// What hit the vehicle.

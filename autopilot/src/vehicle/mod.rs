@@ -13,7 +13,6 @@
 //! after the first valid setpoint and left after COM_OF_LOSS_T without one; the link-loss
 //! failsafes, the geofence and crash reports are PX4's too (docs/safety.md).
 
-mod autopilot;
 mod command;
 mod dispatch;
 pub use dispatch::{MAX_CLIMB, MAX_SPEED};
@@ -28,10 +27,10 @@ mod mode;
 mod offboard;
 mod params;
 mod settings;
+mod state;
 mod telemetry;
 mod tuning_params;
 
-pub use autopilot::{Vehicle, VehicleConfig};
 pub use command::{
     Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, VehicleCommand,
     VehicleEvent,
@@ -49,5 +48,6 @@ pub use params::{
     ParamOwner, Params,
 };
 pub use settings::Settings;
+pub use state::{Vehicle, VehicleConfig};
 pub use telemetry::{MissionProgress, Telemetry};
 pub use tuning_params::tuning_param_names;
