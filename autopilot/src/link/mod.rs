@@ -16,7 +16,6 @@ pub mod outbound;
 pub mod peers;
 pub mod ports;
 pub mod rates;
-pub mod sealed;
 pub mod serve;
 pub mod setpoints;
 pub mod signing;

@@ -1,16 +1,16 @@
-//! The endpoint's side of signing ([`super::signing`]): every frame it sends is sealed
-//! here, every frame it reads was verified in [`super::inbound::decode_datagram_with`],
+//! The endpoint's side of signing ([`super`]): every frame it sends is sealed here, every
+//! frame it reads was verified in [`crate::link::inbound::decode_datagram_with`],
 //! and SETUP_SIGNING is honoured only from loopback while the vehicle is disarmed.
 
-use super::endpoint::Endpoint;
-use super::rates::LinkKind;
+use crate::link::endpoint::Endpoint;
+use crate::link::rates::LinkKind;
 use crate::vehicle::Severity;
 use mavlink::dialects::common::SETUP_SIGNING_DATA;
 use std::net::SocketAddr;
 
 impl Endpoint {
     /// `f` signed with the swarm key (unchanged without one).
-    pub(super) fn seal(&self, f: &[u8]) -> Vec<u8> {
+    pub(in crate::link) fn seal(&self, f: &[u8]) -> Vec<u8> {
         let link = match self.cfg.kind {
             LinkKind::Api => 0,
             LinkKind::Gcs => 1,
@@ -19,7 +19,11 @@ impl Endpoint {
     }
 
     /// SETUP_SIGNING from `from`: a new key for the swarm, or a refusal saying why.
-    pub(super) async fn setup_signing(&mut self, s: &SETUP_SIGNING_DATA, from: SocketAddr) {
+    pub(in crate::link) async fn setup_signing(
+        &mut self,
+        s: &SETUP_SIGNING_DATA,
+        from: SocketAddr,
+    ) {
         let why = if !from.ip().is_loopback() {
             Some("SETUP_SIGNING refused: only accepted from loopback")
         } else if self.tel().armed {

@@ -14,7 +14,9 @@
 //!   ours (the spec's replay rule). Everything else is dropped before a peer is learned or
 //!   a reply address moves. The stream table is capped ([`MAX_STREAMS`]).
 //! - SETUP_SIGNING replaces the key (all zeros: signing off) if it comes from loopback to
-//!   a disarmed vehicle (checked by the endpoint).
+//!   a disarmed vehicle (checked by the endpoint: `endpoint_side.rs`).
+
+mod endpoint_side;
 
 use mavlink::Message;
 use mavlink::dialects::common::MavMessage;
@@ -262,5 +264,4 @@ impl Signing {
 }
 
 #[cfg(test)]
-#[path = "signing_tests.rs"]
 mod tests;
