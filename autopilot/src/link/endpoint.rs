@@ -132,7 +132,10 @@ impl Endpoint {
         if let Some(t) = self.tlog.as_mut() {
             t.write(f);
         }
-        let _ = self.sock.send_to(f, to).await;
+        if let Err(e) = self.sock.send_to(f, to).await {
+            // a UDP send can fail for one peer (unreachable, buffer full); the link goes on
+            tracing::debug!("send to {to} failed: {e}");
+        }
     }
 
     /// Sends `msg` to every peer.
@@ -144,7 +147,9 @@ impl Endpoint {
         }
         let targets: Vec<SocketAddr> = self.peers.targets().collect();
         for to in targets {
-            let _ = self.sock.send_to(&f, to).await;
+            if let Err(e) = self.sock.send_to(&f, to).await {
+                tracing::debug!("send to {to} failed: {e}");
+            }
         }
     }
 

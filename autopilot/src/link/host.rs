@@ -131,8 +131,10 @@ impl HostBus {
 
     /// Sends vehicle `i`'s links a reply or an event (dropped if no link listens).
     pub fn send(&self, i: usize, out: Outgoing) {
-        if let Some(b) = self.outbox.get(i) {
-            let _ = b.send(Arc::new(out));
+        if let Some(b) = self.outbox.get(i)
+            && b.send(Arc::new(out)).is_err()
+        {
+            // no link of vehicle i listens (none bound, or all closed): no one to tell
         }
     }
 

@@ -190,7 +190,9 @@ impl Streams {
             } else {
                 -1.0
             };
-            let _ = self.set_interval(id, us, now);
+            if let Err(RateError::Unsupported) = self.set_interval(id, us, now) {
+                // a message of the group this link does not stream: the others still change
+            }
         }
         ids.len()
     }

@@ -54,6 +54,10 @@ impl Tlog {
     /// Flushes now.
     pub fn flush(&mut self) {
         self.last_flush = Instant::now();
-        let _ = self.out.flush();
+        if let Err(e) = self.out.flush()
+            && !self.failed
+        {
+            tracing::warn!("telemetry log flush failed: {e}");
+        }
     }
 }
