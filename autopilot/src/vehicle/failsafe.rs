@@ -147,7 +147,8 @@ impl Vehicle {
                         s.leader_land
                     ),
                 );
-                let _ = self.set_mode(FlightMode::Land, now);
+                // Land is never refused: the answer is Accepted
+                self.set_mode(FlightMode::Land, now);
                 self.failsafe = true;
             }
         }
@@ -181,7 +182,8 @@ impl Vehicle {
         match mode {
             Some(FlightMode::Hold) => self.enter_hold(now, None),
             Some(m) => {
-                let _ = self.set_mode(m, now);
+                // RTL and Land are never refused in flight (`acts`): the answer is Accepted
+                self.set_mode(m, now);
             }
             None => {}
         }

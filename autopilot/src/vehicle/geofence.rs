@@ -132,7 +132,8 @@ impl Vehicle {
             FenceAction::Land => FlightMode::Land,
         };
         if self.mode != mode && self.mode != FlightMode::Land {
-            let _ = self.set_mode(mode, now);
+            // RTL and Land are never refused in flight: the answer is Accepted
+            self.set_mode(mode, now);
         }
         self.failsafe = true;
     }

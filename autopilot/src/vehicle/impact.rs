@@ -62,7 +62,8 @@ impl Vehicle {
                     ),
                 );
                 if self.flying() && self.mode != FlightMode::Land {
-                    let _ = self.set_mode(FlightMode::Land, now);
+                    // Land is never refused: the answer is Accepted
+                    self.set_mode(FlightMode::Land, now);
                     self.failsafe = true;
                 }
             }
