@@ -163,10 +163,12 @@ impl CsvLog {
 
 impl Drop for CsvLog {
     /// Like a `BufWriter`, a log dropped without [`CsvLog::finish`] is still written out
-    /// (errors then go unreported).
+    /// (errors then only go to the log as a warning).
     fn drop(&mut self) {
-        if !self.finished {
-            let _ = self.close();
+        if !self.finished
+            && let Err(e) = self.close()
+        {
+            tracing::warn!("CSV log dropped unfinished: {e}");
         }
     }
 }

@@ -145,12 +145,17 @@ impl UlogFiles {
 
 impl Drop for UlogFiles {
     /// Like a `BufWriter`, logs dropped without [`UlogFiles::finish`] are still written
-    /// out (errors then go unreported).
+    /// out (errors then only go to the log as a warning).
     fn drop(&mut self) {
-        if !self.chunk.is_empty() && self.to_writer.is_some() {
-            let _ = self.hand_over();
+        if !self.chunk.is_empty()
+            && self.to_writer.is_some()
+            && let Err(e) = self.hand_over()
+        {
+            tracing::warn!("ULog records lost when the logs were dropped: {e}");
         }
-        let _ = self.stop();
+        if let Err(e) = self.stop() {
+            tracing::warn!("ULog logs dropped unfinished: {e}");
+        }
     }
 }
 
@@ -177,7 +182,9 @@ fn serve(
             start = end;
         }
         chunk.clear();
-        let _ = give_back.try_send(chunk);
+        if give_back.try_send(chunk).is_err() {
+            // the pool is full or the logger gone: this chunk is freed instead of reused
+        }
     }
     for (file, path) in &mut files {
         file.flush().map_err(|e| named(path, e))?;

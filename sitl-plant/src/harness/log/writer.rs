@@ -137,7 +137,9 @@ fn serve(rx: Receiver<Message>) {
                 {
                     target.fail(e);
                 }
-                let _ = done.send(());
+                if done.send(()).is_err() {
+                    // the caller stopped waiting for the flush: no one to tell it is done
+                }
             }
         }
     }

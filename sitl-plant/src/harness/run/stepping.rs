@@ -147,7 +147,7 @@ impl<'j, T: Send, S: Send + Sync, O: Send> Crew<'j, T, S, O> {
 
     /// Calls `f` on every item in order, with its index (between steps).
     pub(super) fn each(&self, mut f: impl FnMut(usize, &mut T)) {
-        let _ = self.try_each(|i, item| {
+        let Ok(()) = self.try_each(|i, item| {
             f(i, item);
             Ok::<(), std::convert::Infallible>(())
         });

@@ -107,12 +107,16 @@ impl HostState {
                     FaultKind::TorqueEfficiency(0.5)
                 };
                 for rotor in &rotors {
-                    let _ = faults.push(Fault {
+                    let fault = Fault {
                         start: now,
                         end: None,
                         rotor: *rotor,
                         kind: fault_kind,
-                    });
+                    };
+                    if let Err(e) = faults.push(fault) {
+                        // the vehicle checked the rotor already; a refusal leaves the schedule
+                        tracing::warn!("injected failure not applied: {e}");
+                    }
                 }
                 format!("fault {fault_kind:?} on rotors {rotors:?}")
             }

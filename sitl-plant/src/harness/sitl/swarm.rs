@@ -162,8 +162,10 @@ impl Drop for Swarm {
     fn drop(&mut self) {
         self.shutdown.send_replace(true);
         self.stop_physics.store(true, Ordering::Relaxed);
-        if let Some(p) = self.physics.take() {
-            let _ = p.join();
+        if let Some(p) = self.physics.take()
+            && p.join().is_err()
+        {
+            tracing::warn!("the physics thread panicked");
         }
     }
 }
