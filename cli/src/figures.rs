@@ -22,7 +22,9 @@ fn ensure_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The font is bundled and known good; a failure here would only lose text.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+        if plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_err() {
+            tracing::warn!("the figures' font is unusable: figures without text");
+        }
     });
 }
 

@@ -2,12 +2,11 @@
 //! elsewhere (a running `x4 sitl`, PX4 SITL or any PX4-compatible autopilot), reached on
 //! their GCS ports as a ground station would, until Ctrl-C.
 
-use crate::CliError;
+use crate::{CliError, flush_stdout};
 use anyhow::Context;
 use autopilot::formation::FormationGeometry;
 use autopilot::link::signing::Signing;
 use autopilot::vehicle::TangentPlane;
-use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
 use std::sync::Arc;
 use x4_leader::{LEADER_PORT, LeaderClock, LeaderConfig, bind_leader, fly};
@@ -114,17 +113,19 @@ pub fn main(args: FormationArgs) -> Result<(), CliError> {
         )
     );
     say!("ready: Ctrl-C to stop");
-    let _ = std::io::stdout().flush();
+    flush_stdout();
     let (tx, rx) = tokio::sync::watch::channel(false);
     rt.block_on(async move {
         let clock = LeaderClock::Wall { speed: args.speed };
         let signing = Arc::new(Signing::off());
         let leader = tokio::spawn(fly(cfg, socket, clock, signing, rx, |n| {
             say!("{n}");
-            let _ = std::io::stdout().flush();
+            flush_stdout();
         }));
-        let _ = tokio::signal::ctrl_c().await;
-        let _ = tx.send(true);
+        if let Err(e) = tokio::signal::ctrl_c().await {
+            tracing::warn!("Ctrl-C cannot be caught ({e}): stopping now");
+        }
+        tx.send_replace(true);
         leader.await
     })
     .map_err(|e| anyhow::anyhow!("leader task failed: {e}"))?

@@ -8,8 +8,19 @@
 macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+        if writeln!(std::io::stdout().lock(), $($arg)*).is_err() {
+            // stdout closed (`x4 sim | head`): no one is reading, the run goes on
+        }
     }};
+}
+
+/// Flushes the console: the start-up table and the reports are read line by line by
+/// scripts, which must not wait for a buffer to fill.
+fn flush_stdout() {
+    use std::io::Write as _;
+    if let Err(e) = std::io::stdout().flush() {
+        tracing::debug!("stdout: {e}");
+    }
 }
 
 mod batch;

@@ -20,7 +20,7 @@ static STOP_SIGNAL: AtomicI32 = AtomicI32::new(0);
 /// boundary with every CSV complete and flushed instead of dying mid-line; the process then
 /// exits 128 + the signal's number (130 for SIGINT, 143 for SIGTERM), as a shell expects.
 fn catch_signals() {
-    let _ = std::thread::Builder::new()
+    let catcher = std::thread::Builder::new()
         .name("x4-sim-signals".into())
         .spawn(|| {
             let Ok(rt) = tokio::runtime::Builder::new_current_thread()
@@ -51,6 +51,9 @@ fn catch_signals() {
                 }
             });
         });
+    if let Err(e) = catcher {
+        tracing::warn!("SIGINT and SIGTERM not caught ({e}): a signal ends the run at once");
+    }
 }
 
 /// Arguments of `x4 sim`.

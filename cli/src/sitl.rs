@@ -1,7 +1,7 @@
 //! `x4 sitl`: every vehicle behind its own PX4-compatible MAVLink endpoint, paced at K × real
 //! time, until Ctrl-C (SIGINT) or SIGTERM.
 
-use crate::CliError;
+use crate::{CliError, flush_stdout};
 use anyhow::Context;
 use autopilot::formation::FormationGeometry;
 use autopilot::link::ports::{PortPlan, VehiclePorts};
@@ -14,7 +14,6 @@ use sitl_plant::harness::sitl::cpu::CpuUse;
 use sitl_plant::harness::sitl::leader_flight::leader_flight;
 use sitl_plant::harness::sitl::paced_loop::SitlReport;
 use sitl_plant::harness::sitl::swarm::{Swarm, SwarmConfig, SwarmError};
-use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -216,14 +215,6 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Flushes the console: the start-up table and the reports are read line by line by
-/// scripts, which must not wait for a buffer to fill.
-fn flush_stdout() {
-    if let Err(e) = std::io::stdout().flush() {
-        tracing::debug!("stdout: {e}");
-    }
-}
-
 /// One report of the physics thread, on the console.
 fn print_physics(r: SitlReport) {
     match r {
@@ -326,14 +317,17 @@ async fn wait_for_signal() {
                     _ = term.recv() => {}
                 }
             }
-            Err(_) => {
-                let _ = tokio::signal::ctrl_c().await;
-            }
+            Err(_) => wait_for_ctrl_c().await,
         }
     }
     #[cfg(not(unix))]
-    {
-        let _ = tokio::signal::ctrl_c().await;
+    wait_for_ctrl_c().await;
+}
+
+/// Ctrl-C, or at once if it cannot be caught (the swarm then stops rather than run unstoppable).
+async fn wait_for_ctrl_c() {
+    if let Err(e) = tokio::signal::ctrl_c().await {
+        tracing::warn!("Ctrl-C cannot be caught ({e}): stopping now");
     }
 }
 
