@@ -5,7 +5,7 @@
 //! returns the next one; randomness comes only from seeded generators.
 //!
 //! The harness flies autopilots in that world in lockstep: headless as fast as the CPU
-//! allows ([`harness::run`], what `x4 sim` runs), or paced behind the vehicles' MAVLink
+//! allows ([`harness::run()`], what `x4 sim` runs), or paced behind the vehicles' MAVLink
 //! endpoints with the formation leader beside them ([`harness::sitl::swarm::Swarm`], what
 //! `x4 sitl` runs). The `x4` command itself, with its plots, is the `x4-cli` crate.
 //!
