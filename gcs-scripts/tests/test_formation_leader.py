@@ -1,11 +1,13 @@
-"""The formation leader flies the chapter's section 7 through MAVLink alone (issue 6).
+"""The formation leader flies the chapter's section 7 through MAVLink alone.
 
 `x4 sitl --vehicles 3 --scenario paper --speed 1`: the leader (system 250) arms the
 vehicles, hands them to OFFBOARD, streams the formation, sets the wind and injects the
 rotor-1 fault on follower 1 at t = 4 s. A pymavlink ground station on the GCS port
-computes the pairwise separations from GLOBAL_POSITION_INT: after the first 8 s their RMS
-error is at most 0.20 m for d = 3 m. The same for `--scenario formation --vehicles 10` over
-its 18 nearest-neighbour pairs.
+computes the pairwise separations from GLOBAL_POSITION_INT, paired by vehicle time: from 8 to
+12 s their RMS error is at most 0.05 m for d = 3 m and none is off by more than 0.15 m, the
+formation `x4 sim paper` flies headless (the leader computes at instants of vehicle time, so
+the scheduling of datagrams does not show). `--scenario formation --vehicles 10`, over its
+18 nearest-neighbour pairs, keeps its RMS error within LIMITS below.
 """
 
 import itertools
@@ -53,6 +55,10 @@ def _neighbours(homes, n):
     beyond 1.25·d; chosen before the flight, so a pair that drifts apart still counts."""
     return [(a, b) for a, b in itertools.combinations(range(1, n + 1), 2)
             if math.dist(homes[a][:2], homes[b][:2]) < 1.25 * D]
+
+
+# (RMS, max) separation error from 8 to 12 s, m
+LIMITS = {"paper": (0.05, 0.15), "formation": (0.20, None)}
 
 
 @pytest.mark.parametrize("n, scenario", [(3, "paper"), (10, "formation")])
@@ -103,4 +109,7 @@ def test_formation_through_mavlink_keeps_its_separations(n, scenario):
     rms_early = math.sqrt(sum(e * e for e in during) / max(len(during), 1))
     print(f"{scenario}, {n} vehicles, {len(pairs)} pairs: separation error after 8 s: RMS {rms:.3f} m, max {worst:.3f} m over {len(errors)} samples "
           f"(8-10 s alone: RMS {rms_early:.3f} m)")
-    assert rms <= 0.20, f"separation RMS error {rms:.3f} m > 0.20 m"
+    rms_limit, max_limit = LIMITS[scenario]
+    assert rms <= rms_limit, f"separation RMS error {rms:.3f} m > {rms_limit} m"
+    if max_limit is not None:
+        assert worst <= max_limit, f"separation error {worst:.3f} m > {max_limit} m"

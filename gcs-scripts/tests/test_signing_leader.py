@@ -1,9 +1,10 @@
-"""Issue 7 in a formation: with `x4 sitl --signing-key FILE --scenario paper` the formation
+"""A signed formation: with `x4 sitl --signing-key FILE --scenario paper` the formation
 leader (system 250) signs everything it sends with the swarm's key and reads only signed
 frames, so the vehicles accept its setpoints and it their telemetry. A pymavlink ground
 station with `setup_signing(key)` (which rejects anything unsigned or badly signed) sees
-the leader's signed heartbeat and the three vehicles flying their slots: after 8 s of
-scenario time every pairwise separation is within 0.3 m of d = 3 m."""
+the leader's signed heartbeat and the three vehicles flying their slots: from 8 to 12 s of
+scenario time the pairwise separations' RMS error is at most 0.05 m for d = 3 m and none is
+off by more than 0.15 m, as unsigned."""
 
 import math
 import pathlib
@@ -77,4 +78,5 @@ def test_a_signed_swarm_flies_its_formation(tmp_path):
     rms = math.sqrt(sum(e * e for e in errors) / len(errors))
     print(f"signed swarm, paper, {N} vehicles: separation error 8-12 s: RMS {rms:.3f} m, "
           f"max {worst:.3f} m over {len(errors)} samples")
-    assert worst <= 0.3, f"separation error {worst:.3f} m > 0.3 m"
+    assert rms <= 0.05, f"separation RMS error {rms:.3f} m > 0.05 m"
+    assert worst <= 0.15, f"separation error {worst:.3f} m > 0.15 m"

@@ -191,3 +191,33 @@ def test_set_message_interval_of_attitude_to_10_hz(swarm):
     c.close()
     print(f"ATTITUDE at {rate:.2f} Hz")
     assert abs(rate - 10.0) <= 3.0, rate
+
+
+def test_timesync_is_answered_with_the_vehicles_boot_clock_as_px4_does(swarm):
+    """TIMESYNC with tc1 = 0 is a request: PX4 answers tc1 = its boot time in ns (the clock
+    of every time_boot_ms it sends) and echoes ts1, to the asker (pymavlink's dialect sends
+    TIMESYNC without the target fields: a broadcast); an answer (tc1 > 0) is not answered
+    again. A client maps its clock onto the vehicle's from the round trip."""
+    v = swarm.vehicles[1]
+    c = one_vehicle(swarm, 1)
+    try:
+        boot = recv(c, "LOCAL_POSITION_NED", v.sysid)
+        assert boot is not None
+        ts1 = 123_456_789_012
+        sent = time.monotonic()
+        c.mav.timesync_send(0, ts1)
+        answer = recv(c, "TIMESYNC", v.sysid, cond=lambda m: m.ts1 == ts1)
+        round_trip = time.monotonic() - sent
+        after = recv(c, "LOCAL_POSITION_NED", v.sysid)
+        assert answer is not None, "no TIMESYNC answer"
+        assert answer.tc1 > 0
+        # its boot clock: between two LOCAL_POSITION_NED stamps around the round trip
+        # (1 ms of time_boot_ms truncation, speed 1)
+        vehicle_ms = answer.tc1 * 1e-6
+        assert boot.time_boot_ms - 1 <= vehicle_ms <= after.time_boot_ms + 1, (
+            boot.time_boot_ms, vehicle_ms, after.time_boot_ms, round_trip)
+        # an answer is not a request: no reply to it
+        c.mav.timesync_send(answer.tc1, ts1 + 1)
+        assert recv(c, "TIMESYNC", v.sysid, timeout=1.0, cond=lambda m: m.ts1 == ts1 + 1) is None
+    finally:
+        c.close()
