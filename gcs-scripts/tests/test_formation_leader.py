@@ -7,7 +7,8 @@ computes the pairwise separations from GLOBAL_POSITION_INT, paired by vehicle ti
 12 s their RMS error is at most 0.05 m for d = 3 m and none is off by more than 0.15 m, the
 formation `x4 sim paper` flies headless (the leader computes at instants of vehicle time, so
 the scheduling of datagrams does not show). `--scenario formation --vehicles 10`, over its
-18 nearest-neighbour pairs, keeps its RMS error within LIMITS below.
+18 nearest-neighbour pairs, within 0.08 m RMS and 0.40 m at worst (the pairs deep in its
+rows catch up after the staggered start).
 """
 
 import itertools
@@ -58,7 +59,7 @@ def _neighbours(homes, n):
 
 
 # (RMS, max) separation error from 8 to 12 s, m
-LIMITS = {"paper": (0.05, 0.15), "formation": (0.20, None)}
+LIMITS = {"paper": (0.05, 0.15), "formation": (0.08, 0.40)}
 
 
 @pytest.mark.parametrize("n, scenario", [(3, "paper"), (10, "formation")])
@@ -111,5 +112,4 @@ def test_formation_through_mavlink_keeps_its_separations(n, scenario):
           f"(8-10 s alone: RMS {rms_early:.3f} m)")
     rms_limit, max_limit = LIMITS[scenario]
     assert rms <= rms_limit, f"separation RMS error {rms:.3f} m > {rms_limit} m"
-    if max_limit is not None:
-        assert worst <= max_limit, f"separation error {worst:.3f} m > {max_limit} m"
+    assert worst <= max_limit, f"separation error {worst:.3f} m > {max_limit} m"

@@ -1,7 +1,7 @@
 """mavsdk_formation.py against `x4 sitl --vehicles 3`: MAVSDK flies the leader
 vehicle through a 4-waypoint mission; the followers, streamed by the formation leader
 around its measured position, keep every separation within 0.3 m RMS of d = 3 m.
-This test holds them to 0.1 m: the formation leader feeds the leader vehicle's own
+This test holds them to 0.05 m: the formation leader feeds the leader vehicle's own
 trajectory-setpoint acceleration (its POSITION_TARGET_LOCAL_NED) forward to the followers;
 without it they lagged its starts and stops by half a metre (0.21 m RMS)."""
 
@@ -24,4 +24,4 @@ def test_followers_keep_their_slots_while_mavsdk_flies_the_leaders_mission():
     e = rms(errors)
     print(f"mission {m['duration_s']:.1f} s: separation RMS error {e:.3f} m, "
           f"max {max(abs(x) for x in errors):.3f} m")
-    assert e <= 0.1, f"separation RMS error {e:.3f} m > 0.1 m while the leader flew its mission"
+    assert e <= 0.05, f"separation RMS error {e:.3f} m > 0.05 m while the leader flew its mission"
