@@ -6,7 +6,7 @@ use super::command::{
     VehicleEvent,
 };
 use super::geo::Geodetic;
-use super::guidance::{Guide, LandingFor};
+use super::guidance::{AfterClimb, Guide, LandingFor};
 use super::mission::MissionError;
 use super::mode::FlightMode;
 use super::offboard::invalid_field;
@@ -15,10 +15,13 @@ use super::settings::Settings;
 use super::state::{Motors, Vehicle};
 use crate::control::FlightController;
 
-/// Fastest horizontal speed a command may ask for, m/s: the top of MPC_XY_CRUISE's range, so
-/// no command makes the vehicle faster than its own parameters can.
+/// Fastest horizontal velocity an OFFBOARD setpoint may carry, m/s. Offboard setpoints are
+/// refused beyond it rather than clamped (a setpoint stream is a trajectory: clamping one
+/// sample would bend it). The automatic modes have their own, PX4's, limit (MPC_XY_VEL_MAX);
+/// the formation leader keeps its velocity feed-forward inside this one.
 pub const MAX_SPEED: f64 = 5.0;
-/// Fastest vertical offboard velocity, m/s (the top of MPC_Z_VEL_MAX_UP's range).
+/// Fastest vertical velocity an OFFBOARD setpoint may carry, m/s (PX4's default
+/// MPC_Z_VEL_MAX_UP).
 pub const MAX_CLIMB: f64 = 3.0;
 /// Largest offboard acceleration, m/s²: about what the X-4 can pull at full tilt.
 const MAX_ACCEL: f64 = 10.0;
@@ -97,11 +100,9 @@ impl Vehicle {
             C::Hold => self.set_mode(FlightMode::Hold, now),
             C::Reposition { target, speed, yaw } => self.reposition(target, speed, yaw, now),
             C::ChangeSpeed(v) => {
-                if v > MAX_SPEED {
-                    Response::Denied(format!(
-                        "Speed change denied: speed {v} m/s beyond the limit {MAX_SPEED} m/s"
-                    ))
-                } else if v.is_finite() && v > 0.0 {
+                if v.is_finite() && v > 0.0 {
+                    // PX4 caps a DO_CHANGE_SPEED at MPC_XY_VEL_MAX rather than refusing it
+                    let v = self.clamp_speed(v, "Speed change");
                     self.speed_override = Some(v);
                     Response::Accepted
                 } else {
@@ -221,6 +222,7 @@ impl Vehicle {
             } => self.set_param(&name, mav_type, raw, now),
             C::UploadMission(items) => match self.mission.upload(items) {
                 Ok(()) => {
+                    self.warn_mission_speeds();
                     self.say(
                         Severity::Info,
                         format!("Mission of {} items stored", self.mission.len()),
@@ -292,7 +294,7 @@ impl Vehicle {
         }
         self.arm(now);
         match self.mode {
-            FlightMode::Takeoff => self.guide = Guide::Pending(None),
+            FlightMode::Takeoff => self.guide = Guide::Pending(None, AfterClimb::Hold),
             FlightMode::Mission if !self.mission.is_empty() => {}
             FlightMode::Offboard => {
                 if self.offboard.last().is_some_and(|sp| self.wants_air(sp)) {
@@ -343,7 +345,7 @@ impl Vehicle {
             return Response::Denied(format!("Takeoff denied: altitude {why}"));
         }
         self.mode = FlightMode::Takeoff;
-        self.guide = Guide::Pending(z);
+        self.guide = Guide::Pending(z, AfterClimb::Hold);
         match self.start_motors(now) {
             Ok(()) => Response::Accepted,
             Err(e) => Response::Denied(format!("Takeoff denied: {e}")),
@@ -364,7 +366,7 @@ impl Vehicle {
                 }
                 self.mode = FlightMode::Takeoff;
                 if self.armed {
-                    self.guide = Guide::Pending(None);
+                    self.guide = Guide::Pending(None, AfterClimb::Hold);
                     let _ = self.start_motors(now);
                 }
             }
@@ -436,7 +438,8 @@ impl Vehicle {
         yaw: Option<f64>,
         now: TimeUs,
     ) -> Response {
-        if !self.flying() {
+        let spooling = matches!(self.motors, Motors::Spool(_));
+        if !self.flying() && !spooling {
             return Response::Denied("Reposition denied: not flying (take off first)".into());
         }
         // NaN means "keep this coordinate" (MAVLink's unset); anything else must be a place
@@ -463,20 +466,63 @@ impl Vehicle {
         if let Some(why) = self.outside_fence(&to) {
             return Response::Denied(format!("Reposition denied: target {why}"));
         }
-        if let Some(s) = speed.filter(|s| *s > MAX_SPEED) {
-            return Response::Denied(format!(
-                "Reposition denied: speed {s} m/s beyond the limit {MAX_SPEED} m/s"
-            ));
+        if let Some(s) = speed.filter(|s| s.is_infinite()) {
+            return Response::Denied(format!("Reposition denied: speed {s} out of range"));
         }
-        if let Some(y) = yaw.filter(|y| y.abs() > 360.0) {
-            return Response::Denied(format!("Reposition denied: yaw {y} out of range"));
+        // PX4 reads param4 in radians (MAVSDK sends it so)
+        if let Some(y) = yaw.filter(|y| y.abs() > 2.0 * std::f64::consts::TAU) {
+            return Response::Denied(format!("Reposition denied: yaw {y} rad out of range"));
         }
-        let speed = speed
-            .filter(|s| s.is_finite() && *s > 0.0)
-            .unwrap_or(self.cruise());
+        let speed = match speed.filter(|s| s.is_finite() && *s > 0.0) {
+            Some(s) => self.clamp_speed(s, "Reposition speed"),
+            None => self.cruise(),
+        };
         let yaw = yaw.filter(|y| y.is_finite()).unwrap_or(self.yaw());
-        self.enter_hold(now, Some((to, speed, yaw)));
+        let reposition = AfterClimb::Reposition { to, speed, yaw };
+        // during the take-off (spool-up or climb) PX4 switches to Hold at once; the climb is
+        // finished first, then the vehicle flies there
+        match self.guide {
+            Guide::Pending(z, _) if spooling => {
+                self.mode = FlightMode::Hold;
+                self.guide = Guide::Pending(z, reposition);
+            }
+            _ if spooling => {
+                // a mission's spool-up: its climb to MIS_TAKEOFF_ALT, then there
+                self.mode = FlightMode::Hold;
+                self.guide = Guide::Pending(None, reposition);
+            }
+            Guide::Climb(leg, _) => {
+                self.mode = FlightMode::Hold;
+                self.offboard.reset();
+                self.guide = Guide::Climb(leg, reposition);
+            }
+            _ => self.enter_hold(now, Some((to, speed, yaw))),
+        }
         Response::Accepted
+    }
+
+    /// Says which DO_CHANGE_SPEED items of a mission just stored ask for more than
+    /// MPC_XY_VEL_MAX: they are flown at the limit (PX4 stores and caps them, never refuses).
+    fn warn_mission_speeds(&mut self) {
+        let max = self.settings.xy_vel_max;
+        let fast: Vec<(usize, f32)> = self
+            .mission
+            .items()
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| {
+                i.command == super::mission::DO_CHANGE_SPEED && f64::from(i.params[1]) > max
+            })
+            .map(|(k, i)| (k, i.params[1]))
+            .collect();
+        for (seq, v) in fast {
+            self.say(
+                Severity::Warning,
+                format!(
+                    "Mission item {seq}: speed {v} m/s above MPC_XY_VEL_MAX, will fly {max} m/s"
+                ),
+            );
+        }
     }
 
     fn read_params(&self, q: ParamQuery) -> Response {

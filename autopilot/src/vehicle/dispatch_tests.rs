@@ -39,15 +39,36 @@ fn refused(v: &mut Vehicle, cmd: VehicleCommand, field: &str) {
 }
 
 #[test]
-fn speeds_beyond_the_vehicle_limit_are_denied() {
+fn speed_changes_above_mpc_xy_vel_max_are_clamped_with_a_warning_and_bad_ones_denied() {
     let mut v = vehicle();
-    for s in [5.01, 1e9, f64::INFINITY] {
+    for s in [f64::INFINITY, f64::NAN, 0.0, -1.0] {
         refused(&mut v, VehicleCommand::ChangeSpeed(s), "speed");
     }
-    refused(&mut v, VehicleCommand::ChangeSpeed(f64::NAN), "speed");
+    // PX4 caps DO_CHANGE_SPEED at MPC_XY_VEL_MAX (12 m/s) instead of refusing it
     assert_eq!(
-        v.command(VehicleCommand::ChangeSpeed(4.0), TimeUs::ZERO),
+        v.command(VehicleCommand::ChangeSpeed(25.0), TimeUs::ZERO),
         Response::Accepted
+    );
+    assert_eq!(v.speed_override, Some(12.0));
+    let texts: Vec<String> = v
+        .drain_events()
+        .filter_map(|e| match e {
+            VehicleEvent::StatusText(Severity::Warning, t) => Some(t),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        texts.iter().any(|t| t.contains("MPC_XY_VEL_MAX")),
+        "{texts:?}"
+    );
+    assert_eq!(
+        v.command(VehicleCommand::ChangeSpeed(8.0), TimeUs::ZERO),
+        Response::Accepted
+    );
+    assert_eq!(v.speed_override, Some(8.0));
+    assert!(
+        v.drain_events().next().is_none(),
+        "no warning within the limit"
     );
 }
 
@@ -184,10 +205,20 @@ fn repositions_beyond_reach_speed_or_heading_range_are_denied_in_flight() {
         v.command(to(f64::NAN, None, None), TimeUs::ZERO),
         Response::Accepted
     );
-    refused(&mut v, to(o.alt_m + 2.0, Some(1e9), None), "speed");
+    refused(
+        &mut v,
+        to(o.alt_m + 2.0, Some(f64::INFINITY), None),
+        "speed",
+    );
     refused(&mut v, to(o.alt_m + 2.0, None, Some(1e9)), "yaw");
+    // the heading is in radians, as PX4 reads param4
     assert_eq!(
-        v.command(to(o.alt_m + 2.0, Some(3.0), Some(90.0)), TimeUs::ZERO),
+        v.command(to(o.alt_m + 2.0, Some(3.0), Some(1.5)), TimeUs::ZERO),
+        Response::Accepted
+    );
+    // too fast is flown at MPC_XY_VEL_MAX, not refused
+    assert_eq!(
+        v.command(to(o.alt_m + 2.0, Some(1e9), None), TimeUs::ZERO),
         Response::Accepted
     );
 }

@@ -12,7 +12,8 @@ use crate::control::Setpoint;
 use crate::hal::TimeUs;
 use nalgebra::Vector3;
 
-/// Acceleration of the landing descent's speed ramp, m/s².
+/// Acceleration of the landing descent's speed ramp, m/s² (at most MPC_ACC_DOWN_MAX): gentle,
+/// since the descent's setpoint carries no acceleration feed-forward.
 const LAND_ACCEL: f64 = 0.5;
 /// The descent setpoint runs at most this far below the vehicle, m.
 const LAND_LEAD_MAX: f64 = 0.6;
@@ -45,12 +46,23 @@ pub(super) struct Descent {
 }
 
 /// After a climb.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum AfterClimb {
     /// Hold at the top (Takeoff mode).
     Hold,
     /// Fly the mission.
     Mission,
+    /// A reposition that came during the take-off: fly to `to` at `speed` (m/s) facing
+    /// `yaw` (rad) from the top of the climb, in Hold, so the vehicle never flies a shallow
+    /// line across the ground.
+    Reposition {
+        /// World NED target, m.
+        to: Vector3<f64>,
+        /// Horizontal speed, m/s.
+        speed: f64,
+        /// Heading, rad.
+        yaw: f64,
+    },
 }
 
 /// The guidance state of the current mode.
@@ -58,8 +70,9 @@ pub(super) enum AfterClimb {
 pub(super) enum Guide {
     /// On the ground, nothing to fly.
     Ground,
-    /// Spooling up for a climb to world z (None: MIS_TAKEOFF_ALT above home).
-    Pending(Option<f64>),
+    /// Spooling up for a climb to world z (None: MIS_TAKEOFF_ALT above home), and what
+    /// follows it.
+    Pending(Option<f64>, AfterClimb),
     /// Climbing away from the ground.
     Climb(Leg, AfterClimb),
     /// Flying a leg, then holding at its end (Hold, reposition).
@@ -70,6 +83,8 @@ pub(super) enum Guide {
     RtlClimb(Leg),
     /// RTL: back above home.
     RtlReturn(Leg),
+    /// RTL: down to RTL_DESCEND_ALT above home before landing.
+    RtlDescend(Leg),
     /// A mission item's leg; `arrived` once within the acceptance radius.
     MissionLeg {
         leg: Leg,
@@ -84,7 +99,7 @@ impl Guide {
     /// The landed state while flying this guidance.
     pub(super) fn landed_state(&self) -> LandedState {
         match self {
-            Guide::Pending(_) | Guide::Climb(..) => LandedState::Takeoff,
+            Guide::Pending(..) | Guide::Climb(..) => LandedState::Takeoff,
             Guide::Descend(_) => LandedState::Landing,
             _ => LandedState::InAir,
         }
@@ -95,7 +110,7 @@ impl Vehicle {
     /// The setpoint of this tick (None: nothing to fly).
     pub(super) fn guide(&mut self, now: TimeUs) -> Option<Setpoint> {
         match self.guide {
-            Guide::Ground | Guide::Pending(_) => {
+            Guide::Ground | Guide::Pending(..) => {
                 self.guide = Guide::Go(Leg::hold(self.frame.position, self.yaw()));
                 self.guide(now)
             }
@@ -106,6 +121,11 @@ impl Vehicle {
                             self.mode = FlightMode::Hold;
                             self.guide = Guide::Go(Leg::hold(leg.end(), leg.yaw));
                             self.say(Severity::Info, "Takeoff complete");
+                        }
+                        AfterClimb::Reposition { to, speed, yaw } => {
+                            let limits = self.settings.leg_limits(speed);
+                            self.guide = Guide::Go(Leg::new(leg.end(), to, now, &limits, yaw));
+                            self.say(Severity::Info, "Takeoff complete, repositioning");
                         }
                         AfterClimb::Mission => {
                             if self
@@ -127,19 +147,28 @@ impl Vehicle {
             Guide::RtlClimb(leg) => {
                 if leg.done(now) {
                     let home = Vector3::new(self.home.x, self.home.y, leg.end().z);
-                    let back = Leg::new(
-                        leg.end(),
-                        home,
-                        now,
-                        self.cruise(),
-                        self.settings.climb,
-                        leg.yaw,
-                    );
+                    let limits = self.settings.leg_limits(self.cruise());
+                    let back = Leg::new(leg.end(), home, now, &limits, leg.yaw);
                     self.guide = Guide::RtlReturn(back);
                 }
                 Some(leg.sample(now))
             }
             Guide::RtlReturn(leg) => {
+                if leg.done(now) {
+                    // PX4: over home, down to RTL_DESCEND_ALT first (never up), then land
+                    let low = self.home.z - self.settings.rtl_descend_alt;
+                    if leg.end().z < low - CLIMB_DONE {
+                        let to = Vector3::new(leg.end().x, leg.end().y, low);
+                        let limits = self.settings.leg_limits(self.cruise());
+                        self.guide =
+                            Guide::RtlDescend(Leg::new(leg.end(), to, now, &limits, leg.yaw));
+                    } else {
+                        self.start_descent(now, LandingFor::Land);
+                    }
+                }
+                Some(leg.sample(now))
+            }
+            Guide::RtlDescend(leg) => {
                 if leg.done(now) {
                     self.start_descent(now, LandingFor::Land);
                 }
@@ -172,22 +201,22 @@ impl Vehicle {
                     here.y,
                     item_z.unwrap_or(default_z).min(here.z - 0.5),
                 );
-                self.guide = Guide::Climb(
-                    Leg::new(here, top, now, self.cruise(), self.settings.climb, yaw),
-                    AfterClimb::Mission,
-                );
+                let limits = self.settings.takeoff_limits();
+                self.guide =
+                    Guide::Climb(Leg::new(here, top, now, &limits, yaw), AfterClimb::Mission);
             }
             _ => {
-                let z = match self.guide {
-                    Guide::Pending(Some(z)) => z,
-                    _ => default_z,
+                let (z, then) = match self.guide {
+                    Guide::Pending(z, then) => (z.unwrap_or(default_z), then),
+                    _ => (default_z, AfterClimb::Hold),
                 };
-                self.mode = FlightMode::Takeoff;
+                // a reposition during the spool-up made it Hold already
+                if then == AfterClimb::Hold {
+                    self.mode = FlightMode::Takeoff;
+                }
                 let top = Vector3::new(here.x, here.y, z.min(here.z - 0.5));
-                self.guide = Guide::Climb(
-                    Leg::new(here, top, now, self.cruise(), self.settings.climb, yaw),
-                    AfterClimb::Hold,
-                );
+                let limits = self.settings.takeoff_limits();
+                self.guide = Guide::Climb(Leg::new(here, top, now, &limits, yaw), then);
             }
         }
     }
@@ -199,7 +228,9 @@ impl Vehicle {
         if self.flying() {
             let here = self.here();
             let leg = match target {
-                Some((to, speed, yaw)) => Leg::new(here, to, now, speed, self.settings.climb, yaw),
+                Some((to, speed, yaw)) => {
+                    Leg::new(here, to, now, &self.settings.leg_limits(speed), yaw)
+                }
                 None => Leg::hold(self.frame.position, self.yaw()),
             };
             self.guide = Guide::Go(leg);
@@ -222,12 +253,12 @@ impl Vehicle {
     pub(super) fn start_rtl(&mut self, now: TimeUs) {
         let here = self.here();
         let z = here.z.min(self.home.z - self.settings.rtl_alt);
+        let limits = self.settings.leg_limits(self.cruise());
         let up = Leg::new(
             here,
             Vector3::new(here.x, here.y, z),
             now,
-            self.cruise(),
-            self.settings.climb,
+            &limits,
             self.yaw(),
         );
         self.guide = Guide::RtlClimb(up);
@@ -236,7 +267,13 @@ impl Vehicle {
     fn descend(&mut self, mut d: Descent, now: TimeUs) -> Option<Setpoint> {
         let dt = self.cfg.dt;
         let f = self.frame;
-        d.speed = (d.speed + LAND_ACCEL * dt).min(self.settings.land_speed);
+        let target = self.land_speed_at(self.home.z - f.position.z);
+        let step = LAND_ACCEL.min(self.settings.acc_down) * dt;
+        d.speed = if d.speed < target {
+            (d.speed + step).min(target)
+        } else {
+            (d.speed - step).max(target)
+        };
         d.at.z = (d.at.z + d.speed * dt).min(f.position.z + LAND_LEAD_MAX);
         let slow = f.velocity.z < TOUCHDOWN_SINK && d.at.z > f.position.z + TOUCHDOWN_LEAD;
         d.slow_since = if slow {
@@ -261,6 +298,21 @@ impl Vehicle {
             acceleration: Vector3::zeros(),
             yaw: d.yaw,
         })
+    }
+
+    /// PX4's landing speed at `height` above home: MPC_Z_VEL_MAX_DN above MPC_LAND_ALT1,
+    /// MPC_LAND_SPEED below MPC_LAND_ALT2, interpolated between.
+    pub(super) fn land_speed_at(&self, height: f64) -> f64 {
+        let s = &self.settings;
+        let (fast, slow) = (s.descent.max(s.land_speed), s.land_speed);
+        let (hi, lo) = (s.land_alt1.max(s.land_alt2), s.land_alt2);
+        if height >= hi {
+            fast
+        } else if height <= lo || hi - lo < 1e-6 {
+            slow
+        } else {
+            slow + (fast - slow) * (height - lo) / (hi - lo)
+        }
     }
 
     fn item_target(&self, item: &super::mission::MissionItem) -> Option<Vector3<f64>> {
@@ -288,7 +340,8 @@ impl Vehicle {
             match item.command {
                 DO_CHANGE_SPEED => {
                     if item.params[1] > 0.0 {
-                        self.speed_override = Some(f64::from(item.params[1]));
+                        let v = self.clamp_speed(f64::from(item.params[1]), "Mission speed");
+                        self.speed_override = Some(v);
                     }
                     self.events
                         .push(VehicleEvent::MissionItemReached(self.mission.current()));
@@ -298,8 +351,8 @@ impl Vehicle {
                     }
                 }
                 NAV_RETURN_TO_LAUNCH => {
-                    self.events
-                        .push(VehicleEvent::MissionItemReached(self.mission.current()));
+                    // PX4 hands over to RTL without a MISSION_ITEM_REACHED for this item, and
+                    // MAVSDK's is_mission_finished() counts on that
                     self.mission.advance();
                     self.mode = FlightMode::Rtl;
                     self.start_rtl(now);
@@ -312,7 +365,12 @@ impl Vehicle {
                         NAV_LAND => (Vector3::new(target.x, target.y, here.z), true),
                         _ => (target, false),
                     };
-                    let leg = Leg::new(here, to, now, self.cruise(), self.settings.climb, yaw);
+                    let limits = if item.command == NAV_TAKEOFF {
+                        self.settings.takeoff_limits()
+                    } else {
+                        self.settings.leg_limits(self.cruise())
+                    };
+                    let leg = Leg::new(here, to, now, &limits, yaw);
                     self.guide = Guide::MissionLeg {
                         leg,
                         arrived: None,
@@ -365,6 +423,21 @@ impl Vehicle {
         Some(sp)
     }
 
+    /// `v` (m/s) within MPC_XY_VEL_MAX: a faster request is flown at the limit and said so,
+    /// as PX4 caps it (`what` names the request in the warning).
+    pub(super) fn clamp_speed(&mut self, v: f64, what: &str) -> f64 {
+        let max = self.settings.xy_vel_max;
+        if v > max {
+            self.say(
+                Severity::Warning,
+                format!("{what} {v} m/s above MPC_XY_VEL_MAX, flying {max} m/s"),
+            );
+            max
+        } else {
+            v
+        }
+    }
+
     fn item_reached(&mut self, now: TimeUs) {
         let seq = self.mission.current();
         let autocontinue = self.mission.current_item().is_none_or(|i| i.autocontinue);
@@ -387,3 +460,7 @@ impl Vehicle {
         self.say(Severity::Info, "Mission finished, holding at the last item");
     }
 }
+
+#[cfg(test)]
+#[path = "guidance_tests.rs"]
+mod tests;

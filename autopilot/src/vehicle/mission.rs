@@ -101,7 +101,7 @@ pub enum MissionError {
         count: usize,
     },
     /// A coordinate or parameter is a number the vehicle cannot fly: off the globe, beyond the
-    /// reach or speed limits (MAV_MISSION_INVALID_PARAM1..7 by field).
+    /// reach, a speed that is not positive (MAV_MISSION_INVALID_PARAM1..7 by field).
     #[error("mission item {seq}: {what} is out of range")]
     OutOfRange {
         /// Item index.
@@ -120,8 +120,6 @@ pub const MAX_MISSION_ITEMS: u16 = 1000;
 /// Farthest a local-frame item may lie from the local origin, and the highest altitude of
 /// any item, m: the same reach as a reposition, so a mission cannot fly where a command can't.
 const MAX_ITEM_REACH: f64 = 10_000.0;
-/// Fastest DO_CHANGE_SPEED, m/s (the top of MPC_XY_CRUISE's range).
-const MAX_ITEM_SPEED: f32 = 5.0;
 
 impl MissionItem {
     /// Whether this item moves the vehicle somewhere (its position matters).
@@ -175,8 +173,9 @@ impl MissionItem {
         }
         if self.command == DO_CHANGE_SPEED {
             let speed = self.params[1];
-            // −1 is MAVLink's "no change"
-            if !(speed == -1.0 || speed > 0.0 && speed <= MAX_ITEM_SPEED) {
+            // −1 is MAVLink's "no change"; a speed above MPC_XY_VEL_MAX is stored and flown at
+            // the limit, as PX4 does (the vehicle warns when it stores and when it flies it)
+            if !(speed == -1.0 || speed > 0.0 && speed.is_finite()) {
                 return out("param2 (speed)", 7);
             }
         }
@@ -360,11 +359,11 @@ mod tests {
         assert!(check(hold).0.contains("hold"));
         let mut speed = wp(0, 0, 0.0);
         speed.command = DO_CHANGE_SPEED;
-        for s in [f32::NAN, 1e9, 0.0, -3.0] {
+        for s in [f32::NAN, f32::INFINITY, 0.0, -3.0] {
             speed.params[1] = s;
             assert!(check(speed).0.contains("speed"), "{s}");
         }
-        for s in [-1.0, 2.0, 5.0] {
+        for s in [-1.0, 2.0, 5.0, 25.0] {
             speed.params[1] = s;
             assert!(speed.check(0).is_ok(), "{s}");
         }

@@ -39,7 +39,7 @@ pub use failsafe::{LinkLossAction, PeerKind};
 pub use geo::{Geodetic, TangentPlane};
 pub use geofence::FenceAction;
 pub use impact::Impact;
-pub use leg::Leg;
+pub use leg::{Leg, LegLimits};
 pub use mission::{ItemFrame, MAX_MISSION_ITEMS, Mission, MissionError, MissionItem};
 pub use mode::{FlightMode, LandedState};
 pub use offboard::OffboardState;

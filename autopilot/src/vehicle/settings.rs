@@ -1,6 +1,13 @@
 //! The vehicle's own parameters (PX4 names and PX4-like defaults, scaled to the X-4) and the
 //! typed copy of them the flight logic reads every tick.
+//!
+//! The automatic-flight speeds, accelerations and altitudes (MPC_*, RTL_*, MIS_TAKEOFF_ALT)
+//! carry PX4's defaults: the chapter's X-4 flies every one of them (thrust-to-weight 2.3,
+//! 27° of tilt, little drag). Their ranges stop where it would not: a horizontal acceleration
+//! needs tilt (g·tan 27° ≈ 5 m/s² with nothing left for drag or the wind), so MPC_ACC_HOR
+//! stops at 4 m/s² where PX4 allows 15; the README's table gives each figure and why.
 
+use super::leg::LegLimits;
 use super::params::{ParamDef, Params};
 
 /// Typed values of the vehicle's own parameters, refreshed whenever one is set.
@@ -10,12 +17,35 @@ pub struct Settings {
     pub takeoff_alt: f64,
     /// RTL_RETURN_ALT: altitude above home at which RTL flies back, m.
     pub rtl_alt: f64,
+    /// RTL_DESCEND_ALT: altitude above home RTL descends to over home before it lands, m.
+    pub rtl_descend_alt: f64,
+    /// MPC_TKO_SPEED: climb speed of a take-off, m/s.
+    pub takeoff_speed: f64,
     /// MPC_XY_CRUISE: horizontal speed of automatic legs, m/s.
     pub cruise: f64,
+    /// MPC_XY_VEL_MAX: fastest horizontal speed a mission, a reposition or DO_CHANGE_SPEED
+    /// may ask for; faster requests are clamped to it, m/s.
+    pub xy_vel_max: f64,
     /// MPC_Z_VEL_MAX_UP: climb speed of automatic legs, m/s.
     pub climb: f64,
-    /// MPC_LAND_SPEED: descent speed when landing, m/s.
+    /// MPC_Z_VEL_MAX_DN: descent speed of automatic legs (and of a landing above
+    /// MPC_LAND_ALT1), m/s.
+    pub descent: f64,
+    /// MPC_LAND_SPEED: descent speed when landing below MPC_LAND_ALT2, m/s.
     pub land_speed: f64,
+    /// MPC_LAND_ALT1: above this height over home a landing descends at MPC_Z_VEL_MAX_DN, m.
+    pub land_alt1: f64,
+    /// MPC_LAND_ALT2: below this height over home a landing descends at MPC_LAND_SPEED, m
+    /// (between the two the speed is interpolated, as in PX4).
+    pub land_alt2: f64,
+    /// MPC_ACC_HOR: horizontal acceleration of automatic legs, m/s².
+    pub acc_hor: f64,
+    /// MPC_ACC_UP_MAX: upward acceleration of automatic legs, m/s².
+    pub acc_up: f64,
+    /// MPC_ACC_DOWN_MAX: downward acceleration of automatic legs, m/s².
+    pub acc_down: f64,
+    /// MPC_JERK_AUTO: jerk of automatic legs, m/s³.
+    pub jerk: f64,
     /// NAV_ACC_RAD: distance at which a waypoint counts as reached, m.
     pub acceptance: f64,
     /// COM_OF_LOSS_T: offboard setpoints older than this end offboard, s.
@@ -50,11 +80,26 @@ pub struct Settings {
 /// The vehicle's own parameter definitions with their defaults, for system id `sysid`.
 pub fn own_params(sysid: u8) -> Vec<ParamDef> {
     vec![
-        ParamDef::real("MIS_TAKEOFF_ALT", 2.5, 0.5, 100.0),
-        ParamDef::real("RTL_RETURN_ALT", 10.0, 1.0, 150.0),
-        ParamDef::real("MPC_XY_CRUISE", 2.0, 0.2, 5.0),
-        ParamDef::real("MPC_Z_VEL_MAX_UP", 1.0, 0.2, 3.0),
-        ParamDef::real("MPC_LAND_SPEED", 0.5, 0.2, 1.5),
+        // automatic flight: PX4's names and defaults; the ranges are PX4's except where the
+        // X-4 cannot fly PX4's top (see the module's doc comment)
+        ParamDef::real("MIS_TAKEOFF_ALT", 2.5, 0.5, 80.0),
+        ParamDef::real("RTL_RETURN_ALT", 60.0, 1.0, 150.0),
+        ParamDef::real("RTL_DESCEND_ALT", 30.0, 2.0, 100.0),
+        ParamDef::real("MPC_TKO_SPEED", 1.5, 1.0, 5.0),
+        ParamDef::real("MPC_XY_CRUISE", 5.0, 3.0, 20.0),
+        ParamDef::real("MPC_XY_VEL_MAX", 12.0, 1.0, 20.0),
+        ParamDef::real("MPC_Z_VEL_MAX_UP", 3.0, 0.5, 8.0),
+        ParamDef::real("MPC_Z_VEL_MAX_DN", 1.5, 0.5, 4.0),
+        ParamDef::real("MPC_LAND_SPEED", 0.7, 0.6, 4.0),
+        ParamDef::real("MPC_LAND_ALT1", 10.0, 0.0, 122.0),
+        ParamDef::real("MPC_LAND_ALT2", 5.0, 0.0, 122.0),
+        // PX4 allows 15 m/s²: the X-4's 27° of tilt gives at most 5, none left for drag
+        ParamDef::real("MPC_ACC_HOR", 3.0, 2.0, 4.0),
+        // PX4 allows 15 m/s²: 8 up is 1.8 g of the X-4's 2.3, the rest kept for attitude;
+        // 8 down leaves the rotors above a tenth of hover thrust
+        ParamDef::real("MPC_ACC_UP_MAX", 4.0, 1.0, 8.0),
+        ParamDef::real("MPC_ACC_DOWN_MAX", 3.0, 1.0, 8.0),
+        ParamDef::real("MPC_JERK_AUTO", 4.0, 1.0, 80.0),
         ParamDef::real("NAV_ACC_RAD", 0.5, 0.05, 10.0),
         ParamDef::int("MAV_SYS_ID", sysid.into(), 1, 254),
         ParamDef::real("COM_OF_LOSS_T", 1.0, 0.1, 60.0),
@@ -80,6 +125,27 @@ pub fn own_params(sysid: u8) -> Vec<ParamDef> {
 }
 
 impl Settings {
+    /// The limits of an automatic leg flown at horizontal speed `speed_xy` (m/s).
+    pub fn leg_limits(&self, speed_xy: f64) -> LegLimits {
+        LegLimits {
+            speed_xy,
+            speed_up: self.climb,
+            speed_down: self.descent,
+            accel_xy: self.acc_hor,
+            accel_up: self.acc_up,
+            accel_down: self.acc_down,
+            jerk: self.jerk,
+        }
+    }
+
+    /// The limits of a take-off climb: MPC_TKO_SPEED up, the rest as any leg.
+    pub fn takeoff_limits(&self) -> LegLimits {
+        LegLimits {
+            speed_up: self.takeoff_speed,
+            ..self.leg_limits(self.cruise)
+        }
+    }
+
     /// The typed view of `params`.
     pub fn from_params(p: &Params) -> Self {
         let v = |n: &str, default: f64| {
@@ -88,10 +154,20 @@ impl Settings {
         };
         Settings {
             takeoff_alt: v("MIS_TAKEOFF_ALT", 2.5),
-            rtl_alt: v("RTL_RETURN_ALT", 10.0),
-            cruise: v("MPC_XY_CRUISE", 2.0),
-            climb: v("MPC_Z_VEL_MAX_UP", 1.0),
-            land_speed: v("MPC_LAND_SPEED", 0.5),
+            rtl_alt: v("RTL_RETURN_ALT", 60.0),
+            rtl_descend_alt: v("RTL_DESCEND_ALT", 30.0),
+            takeoff_speed: v("MPC_TKO_SPEED", 1.5),
+            cruise: v("MPC_XY_CRUISE", 5.0),
+            xy_vel_max: v("MPC_XY_VEL_MAX", 12.0),
+            climb: v("MPC_Z_VEL_MAX_UP", 3.0),
+            descent: v("MPC_Z_VEL_MAX_DN", 1.5),
+            land_speed: v("MPC_LAND_SPEED", 0.7),
+            land_alt1: v("MPC_LAND_ALT1", 10.0),
+            land_alt2: v("MPC_LAND_ALT2", 5.0),
+            acc_hor: v("MPC_ACC_HOR", 3.0),
+            acc_up: v("MPC_ACC_UP_MAX", 4.0),
+            acc_down: v("MPC_ACC_DOWN_MAX", 3.0),
+            jerk: v("MPC_JERK_AUTO", 4.0),
             acceptance: v("NAV_ACC_RAD", 0.5),
             offboard_loss: v("COM_OF_LOSS_T", 1.0),
             disarm_land: v("COM_DISARM_LAND", 2.0),
