@@ -282,3 +282,50 @@ fn positional_command_ints_in_a_non_global_frame_are_denied_naming_the_frame() {
         }
     }
 }
+
+#[test]
+fn reposition_and_takeoff_altitudes_follow_the_frame_and_long_commands_are_amsl() {
+    use crate::link::mav_cmd::{Cmd, translate_command};
+    use crate::vehicle::Altitude;
+    let plane = TangentPlane::default();
+    let t = tel();
+    let home_amsl = plane.origin().alt_m - t.home.z;
+    let cmd = |command, frame, z| Cmd {
+        command,
+        p: [-1.0, 0.0, 0.0, f32::NAN],
+        x: 47.39,
+        y: 8.54,
+        z,
+        frame,
+    };
+    // DO_REPOSITION 20 m: above home in the relative frames, AMSL in GLOBAL and in
+    // COMMAND_LONG (as PX4 reads it); speed −1 is the default and a NaN yaw keeps the heading
+    for (frame, amsl) in [
+        (Some(6), home_amsl + 20.0),
+        (Some(3), home_amsl + 20.0),
+        (Some(5), 20.0),
+        (Some(0), 20.0),
+        (None, 20.0),
+    ] {
+        match translate_command(&cmd(192, frame, 20.0), &t, &plane) {
+            Inbound::Vehicle(VehicleCommand::Reposition { target, speed, yaw }, _) => {
+                assert!((target.alt_m - amsl).abs() < 1e-9, "{frame:?}: {target:?}");
+                assert_eq!((speed, yaw), (None, None), "{frame:?}");
+            }
+            other => panic!("{frame:?}: {other:?}"),
+        }
+    }
+    // NAV_TAKEOFF param7: AMSL unless the frame is relative, NaN for MIS_TAKEOFF_ALT
+    for (frame, z, want) in [
+        (None, 500.0, Some(Altitude::Amsl(500.0))),
+        (Some(6), 10.0, Some(Altitude::AboveHome(10.0))),
+        (None, f64::NAN, None),
+    ] {
+        match translate_command(&cmd(22, frame, z), &t, &plane) {
+            Inbound::Vehicle(VehicleCommand::Takeoff { altitude }, _) => {
+                assert_eq!(altitude, want, "{frame:?} {z}")
+            }
+            other => panic!("{frame:?}: {other:?}"),
+        }
+    }
+}
