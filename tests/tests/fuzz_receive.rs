@@ -225,7 +225,7 @@ struct Counts {
 }
 
 /// A valid command that moves nothing: a reposition with every coordinate, the speed and the
-/// yaw unset (MAVLink's "stay here"), or clearing a mission that is not flown.
+/// yaw unset (MAVLink's "stay here"), clearing a mission that is not flown, or a speed change.
 fn harmless(c: &VehicleCommand) -> bool {
     match c {
         VehicleCommand::Reposition {
@@ -234,6 +234,9 @@ fn harmless(c: &VehicleCommand) -> bool {
             yaw: None,
         } => target.lat_deg.is_nan() && target.lon_deg.is_nan() && target.alt_m.is_nan(),
         VehicleCommand::ClearMission | VehicleCommand::ReadParams(_) => true,
+        // a speed change however large is accepted and flown at MPC_XY_VEL_MAX at most, with
+        // a warning, as PX4 does: it moves nothing while the vehicle holds or streams
+        VehicleCommand::ChangeSpeed(v) => v.is_finite() && *v > 0.0,
         _ => false,
     }
 }
