@@ -35,6 +35,7 @@
 //! assert!(sent.iter().any(|t| t.to == vehicle));
 //! ```
 
+pub mod console;
 mod form_commands;
 mod ground;
 mod messages;

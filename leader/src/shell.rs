@@ -163,7 +163,8 @@ fn read(leader: &mut Leader, framer: &mut Framer, data: &[u8], from: SocketAddr,
     }
 }
 
-/// Sends what the leader queued and prints what it reported.
+/// Sends what the leader queued, and hands on what it reported (each line a console event
+/// too, at the leader time of the call).
 async fn flush(
     leader: &mut Leader,
     framer: &mut Framer,
@@ -180,7 +181,9 @@ async fn flush(
             tracing::debug!("formation leader: send to {}: {e}", t.to);
         }
     }
+    let now = leader.now;
     for line in leader.reports() {
+        crate::console::report_event(now, &line);
         report(line);
     }
 }

@@ -24,5 +24,6 @@
 //! assert!((last[col("z")] + 2.0).abs() < 0.05, "z = {}", last[col("z")]);
 //! ```
 
+pub mod console;
 pub mod harness;
 pub mod physics;

@@ -165,6 +165,12 @@ impl Vehicle {
         self.system_id
     }
 
+    /// The flight mode now: a host compares it around each command to tell the console who
+    /// changed it (the command's sender, or the vehicle itself during a tick).
+    pub fn mode(&self) -> FlightMode {
+        self.mode
+    }
+
     /// The parameter table.
     pub fn params(&self) -> &Params {
         &self.params
@@ -282,7 +288,8 @@ impl Vehicle {
         self.emergency = false;
         self.motors = Motors::Idle;
         self.ground_since = Some(now);
-        self.say(Severity::Info, "Armed");
+        // every arming here comes from a command (no RC, no auto-arm): PX4's own words
+        self.say(Severity::Info, "Armed by external command");
     }
 
     /// Disarms at once (motors stop), and falls back to Hold as PX4 does after landing.

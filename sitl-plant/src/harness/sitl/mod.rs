@@ -18,11 +18,13 @@ pub mod swarm;
 
 use super::builtin;
 use super::world::SimAgent;
+use crate::console::{self, Watch};
 use crate::physics::{FaultSchedule, SimVehicle, WindField};
 use autopilot::control::{AirframeModel, ControllerKind, Tuning};
 use autopilot::formation::{FormationGeometry, FormationPlan};
 use autopilot::hal::{MotorCommand, TimeUs};
-use autopilot::link::host::{HostBus, Outgoing};
+use autopilot::link::host::{HostBus, Outgoing, ReplyTo};
+use autopilot::link::rates::LinkKind;
 use autopilot::vehicle::{Impact, TangentPlane, Telemetry, Vehicle, VehicleConfig, VehicleEvent};
 use contact::ContactWatch;
 use host::{HostState, host_params};
@@ -65,6 +67,11 @@ pub struct SitlWorld {
     dt_us: TimeUs,
     notes: Vec<String>,
     contacts: ContactWatch,
+    /// What the console last saw of each vehicle.
+    watches: Vec<Watch>,
+    /// Each vehicle's events raised by this step's commands, already on the console
+    /// (with their sender) and handed to its links with the tick's, in the order raised.
+    pending: Vec<Vec<VehicleEvent>>,
 }
 
 impl SitlWorld {
@@ -114,6 +121,8 @@ impl SitlWorld {
             dt_us: TimeUs::from_secs_f64(opts.dt),
             notes: Vec::new(),
             contacts: ContactWatch::default(),
+            watches: vec![Watch::default(); n],
+            pending: vec![Vec::new(); n],
         }
     }
 
@@ -156,13 +165,24 @@ impl SitlWorld {
     }
 
     /// One lockstep step: apply pending requests, tick every autopilot, publish telemetry and
-    /// events, integrate the plant.
+    /// events, integrate the plant. The console gets every vehicle event as a `tracing`
+    /// event ([`console`]) stamped with this step's time: those a command raised carry its
+    /// sender, and mode changes, take-offs and the failsafe flag come from comparing each
+    /// vehicle's state with what was seen before.
     pub fn step(&mut self, bus: &mut HostBus) {
         let now = self.time;
         while let Some(req) = bus.try_next() {
-            if let Some(v) = self.vehicles.get_mut(req.vehicle) {
+            let i = req.vehicle;
+            if let Some(v) = self.vehicles.get_mut(i) {
                 let resp = v.command(req.command, now);
-                bus.send(req.vehicle, Outgoing::Reply(req.reply, resp));
+                let by = sender(&req.reply);
+                let sysid = v.system_id();
+                for e in v.drain_events() {
+                    console_event(&mut self.watches[i], sysid, now, &e, Some(&by));
+                    self.pending[i].push(e);
+                }
+                self.watches[i].mode(sysid, now, v.mode(), &by);
+                bus.send(i, Outgoing::Reply(req.reply, resp));
             }
         }
         for (i, (v, a)) in self
@@ -172,16 +192,22 @@ impl SitlWorld {
             .enumerate()
         {
             let frame = a.sense(now);
+            let sysid = v.system_id();
             let (motor, tel) = v.tick(&frame, now);
-            for e in v.drain_events() {
+            let ticked = v
+                .drain_events()
+                .inspect(|e| console_event(&mut self.watches[i], sysid, now, e, None));
+            for e in self.pending[i].drain(..).chain(ticked) {
                 match e {
                     VehicleEvent::Host(r) => {
                         let note = self.hosts[i].apply(&r, a, now);
+                        console::vehicle(tracing::Level::INFO, sysid, now, &note, None);
                         self.notes.push(format!("vehicle {}: {note}", i + 1));
                     }
                     other => bus.send(i, Outgoing::Event(other)),
                 }
             }
+            self.watches[i].telemetry(&tel, !a.body.on_ground());
             bus.publish(i, &tel);
             step_plant(a, &motor, now, self.dt);
         }
@@ -212,6 +238,43 @@ impl SitlWorld {
                 self.notes.push(format!("vehicle {}: {hit:?}", i + 1));
             }
         }
+    }
+}
+
+/// Who sent a command, as the console names it: the link it came in on and the sender's
+/// system and component ids (`gcs 255/190`).
+fn sender(r: &ReplyTo) -> String {
+    let link = match r.link {
+        LinkKind::Api => "api",
+        LinkKind::Gcs => "gcs",
+    };
+    format!("{link} {}/{}", r.system, r.component)
+}
+
+/// One vehicle event on the console, if it is one a PX4 console shows (heartbeat triggers
+/// and host requests are not; parameter changes only at DEBUG); status texts through
+/// `watch`, which holds back quick repeats.
+fn console_event(watch: &mut Watch, sysid: u8, now: TimeUs, e: &VehicleEvent, by: Option<&str>) {
+    use tracing::Level;
+    match e {
+        VehicleEvent::StatusText(sev, text) => {
+            watch.status(console::level_of(*sev), sysid, now, text, by);
+        }
+        VehicleEvent::MissionItemReached(seq) => {
+            console::vehicle(
+                Level::INFO,
+                sysid,
+                now,
+                &format!("Mission item {seq} reached"),
+                by,
+            );
+        }
+        VehicleEvent::ParamChanged(p, _) => {
+            let text = format!("Parameter {} set to {}", p.name, p.value);
+            console::vehicle(Level::DEBUG, sysid, now, &text, by);
+        }
+        VehicleEvent::HomeChanged => console::vehicle(Level::DEBUG, sysid, now, "Home set", by),
+        VehicleEvent::StateChanged | VehicleEvent::Host(_) => {}
     }
 }
 
