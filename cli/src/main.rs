@@ -24,6 +24,7 @@ fn flush_stdout() {
 }
 
 mod batch;
+mod console;
 mod figures;
 mod formation;
 mod sim;
@@ -55,13 +56,15 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
-        )
-        .with_writer(std::io::stderr)
-        .init();
     let cli = Cli::parse();
+    // the swarm's console shows every vehicle's INFO events while they are few enough to
+    // read; the others print their results on stdout and keep the console to warnings
+    match &cli.command {
+        Command::Sitl(a) => console::init(a.console, console::swarm_default(a.vehicles())),
+        Command::Sim(_) | Command::Formation(_) => {
+            console::init(console::ConsoleFormat::Text, "warn");
+        }
+    }
     let result = match cli.command {
         Command::Sim(args) => sim::main(args),
         Command::Sitl(args) => sitl::main(args),

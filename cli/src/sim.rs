@@ -273,7 +273,11 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
         origin: Instant::now(),
     };
     catch_signals();
-    let result = run(&scenario, &opts, &mut sink, &clock);
+    let events = std::fs::File::create(out.join("events.jsonl"))
+        .with_context(|| format!("creating {}", out.join("events.jsonl").display()))?;
+    let result = crate::console::with_events_file(events, "warn", || {
+        run(&scenario, &opts, &mut sink, &clock)
+    });
     let OutputSink {
         logs,
         trace,

@@ -51,6 +51,19 @@ pub struct SitlArgs {
     /// (`paper`, `formation`, ...) or a TOML file.
     #[arg(long)]
     scenario: Option<String>,
+    /// How the console on stderr writes the vehicles' and the leader's events (armed, mode
+    /// changes, take-off and landing, refusals, failsafes, crashes): PX4-like lines, or one
+    /// JSON object per line. Every INFO up to 10 vehicles, warnings and errors beyond;
+    /// RUST_LOG overrides (e.g. RUST_LOG=debug, RUST_LOG=x4::vehicle=warn).
+    #[arg(long, value_enum, default_value_t = crate::console::ConsoleFormat::Text)]
+    pub console: crate::console::ConsoleFormat,
+}
+
+impl SitlArgs {
+    /// Number of vehicles asked for.
+    pub fn vehicles(&self) -> usize {
+        self.vehicles as usize
+    }
 }
 
 /// `--speed`: a positive factor, or `max` (no pacing at all).

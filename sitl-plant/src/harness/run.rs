@@ -29,12 +29,14 @@ use agent::{Agent, Report};
 use autopilot::control::{AirframeModel, ControllerKind, FlightController};
 use autopilot::formation::{Avoidance, Reference, SpatialGrid, VehicleFix};
 use autopilot::hal::TimeUs;
+use console::{Look, RunConsole};
 use serde::Serialize;
 use std::time::Duration;
 use stepping::Crew;
 
 mod agent;
 mod claims;
+mod console;
 mod stepping;
 
 /// Measures the CPU time the loop spends, so output writing can be told apart from
@@ -295,6 +297,8 @@ fn fly(
     let mut layout_version = usize::MAX;
     let mut scratch = Vec::<Reference>::with_capacity(n);
     let mut samples = Vec::with_capacity(n);
+    let mut looks = Vec::<Look>::with_capacity(n);
+    let mut events = RunConsole::new(scenario);
     // The time of the step whose samples the metrics have yet to observe.
     let mut observed = None;
     let every = opts.log_every.max(1) as u64;
@@ -322,8 +326,16 @@ fn fly(
         crew.step_with(|| {
             if let Some(before) = observed.take() {
                 samples.clear();
-                crew.each_report_before(|r| samples.push(r.sample));
+                looks.clear();
+                crew.each_report_before(|r| {
+                    samples.push(r.sample);
+                    looks.push(Look {
+                        on_ground: r.sample.on_ground,
+                        crash: r.crash,
+                    });
+                });
                 metrics.observe(before, &samples);
+                events.observe(TimeUs::from_secs_f64(before), &looks);
             }
         });
         if log_now {
@@ -334,7 +346,9 @@ fn fly(
         }
         if source.layout_version() != layout_version {
             layout_version = source.layout_version();
-            metrics.set_pairs(t, source.neighbour_pairs().into_iter());
+            let pairs = source.neighbour_pairs();
+            events.layout(time, pairs.len());
+            metrics.set_pairs(t, pairs.into_iter());
         }
         observed = Some(t);
         if k.is_multiple_of(100) {
@@ -343,8 +357,16 @@ fn fly(
     }
     if let Some(last) = observed {
         samples.clear();
-        crew.each_report(|r| samples.push(r.sample));
+        looks.clear();
+        crew.each_report(|r| {
+            samples.push(r.sample);
+            looks.push(Look {
+                on_ground: r.sample.on_ground,
+                crash: r.crash,
+            });
+        });
         metrics.observe(last, &samples);
+        events.observe(TimeUs::from_secs_f64(last), &looks);
     }
     let total = clock.now() - start;
     let cpu = total.saturating_sub(output).as_secs_f64();

@@ -5,6 +5,7 @@ use super::super::log::{Row, col};
 use super::super::metrics::MetricSample;
 use super::super::setpoint_program::Command;
 use super::super::world::{SimAgent, StepOutcome};
+use crate::physics::CrashRecord;
 use autopilot::control::{ControllerDiagnostics, FlightController, Setpoint};
 use autopilot::formation::VehicleFix;
 use autopilot::hal::{SensorFrame, TimeUs};
@@ -28,6 +29,8 @@ pub(super) struct Agent {
 pub(super) struct Report {
     pub(super) fix: VehicleFix,
     pub(super) sample: MetricSample,
+    /// Its crash, once it has had one (for the console).
+    pub(super) crash: Option<CrashRecord>,
 }
 
 impl Agent {
@@ -39,6 +42,7 @@ impl Agent {
                 velocity: self.frame.velocity,
             },
             sample: self.sample,
+            crash: self.world.body.crash().copied(),
         }
     }
 

@@ -1,0 +1,73 @@
+"""`x4 sitl --console json`: the console's events as JSON lines on stderr while a pymavlink
+client arms vehicle 1, takes it off and sends a command it refuses; the start-up table and
+the `ready` line stay on stdout as scripts parse them."""
+
+import json
+import pathlib
+import sys
+import time
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+
+from x4sitl import sitl  # noqa: E402
+from pymavlink import mavutil  # noqa: E402
+
+mav = mavutil.mavlink
+
+
+def events(output):
+    """Every console event so far (the JSON lines of the merged output)."""
+    return [json.loads(line) for line in list(output) if line.startswith("{")]
+
+
+def wait_for(output, message, timeout=15.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for e in events(output):
+            if e.get("sysid") == 1 and e["message"].startswith(message):
+                return e
+        time.sleep(0.1)
+    raise AssertionError(f"no {message!r} on the console:\n" + "\n".join(output))
+
+
+def command(c, cmd, *params):
+    p = list(params) + [0.0] * (7 - len(params))
+    c.mav.command_long_send(1, 1, cmd, 0, *p)
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline:
+        a = c.recv_match(type="COMMAND_ACK", blocking=True, timeout=0.5)
+        if a is not None and a.command == cmd:
+            return a.result
+    raise AssertionError(f"no COMMAND_ACK for {cmd}")
+
+
+def test_json_console_shows_arming_takeoff_and_a_refusal_with_sysid_and_sim_time():
+    with sitl(vehicles=2, args=["--console", "json"]) as swarm:
+        v = swarm.vehicles[0]
+        c = mavutil.mavlink_connection(v.pymavlink_url, source_system=255, source_component=0)
+        c.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        assert c.recv_match(type="HEARTBEAT", blocking=True, timeout=5) is not None
+        assert command(c, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mav.MAV_RESULT_ACCEPTED
+        took = command(c, mav.MAV_CMD_NAV_TAKEOFF, *([float("nan")] * 7))
+        assert took == mav.MAV_RESULT_ACCEPTED, "\n".join(swarm.output)
+        armed = wait_for(swarm.output, "Armed by external command")
+        takeoff = wait_for(swarm.output, "Takeoff detected")
+        # disarming in the air is refused: a WARN with the STATUSTEXT's reason
+        assert command(c, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0) == mav.MAV_RESULT_DENIED
+        refused = wait_for(swarm.output, "Disarm denied")
+        c.close()
+        # the start-up table was parsed from the same output (x4sitl found both vehicles)
+        assert [x.sysid for x in swarm.vehicles] == [1, 2]
+        assert any(line.startswith("ready") for line in swarm.output)
+    assert armed["level"] == "INFO" and armed["target"] == "x4::vehicle"
+    assert armed["by"] == "gcs 255/0", armed
+    mode = next(e for e in events(swarm.output) if e["message"].startswith("Mode changed to TAKEOFF"))
+    assert mode["by"] == "gcs 255/0" and mode["sysid"] == 1, mode
+    assert takeoff["level"] == "INFO"
+    assert refused["level"] == "WARN" and "in the air" in refused["message"], refused
+    assert refused["by"] == "gcs 255/0", refused
+    # simulation time, in the order things happened; every event names its vehicle
+    assert 0 < armed["t"] <= mode["t"] < takeoff["t"] < refused["t"]
+    for e in events(swarm.output):
+        assert isinstance(e["t"], float) and isinstance(e["sysid"], int), e
+        assert e["level"] in ("ERROR", "WARN", "INFO"), e
