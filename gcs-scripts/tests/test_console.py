@@ -71,3 +71,23 @@ def test_json_console_shows_arming_takeoff_and_a_refusal_with_sysid_and_sim_time
     for e in events(swarm.output):
         assert isinstance(e["t"], float) and isinstance(e["sysid"], int), e
         assert e["level"] in ("ERROR", "WARN", "INFO"), e
+
+
+def test_x4_sim_writes_the_same_events_jsonl_for_the_same_seed(x4_bin, tmp_path):
+    import subprocess
+
+    runs = []
+    for name in ["a", "b"]:
+        out = tmp_path / name
+        r = subprocess.run([str(x4_bin), "sim", "paper", "--seed", "3", "--no-figures", "--out", str(out)],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        runs.append((out / "events.jsonl").read_bytes())
+    assert runs[0] == runs[1]
+    lines = [json.loads(line) for line in runs[0].decode().splitlines()]
+    takeoffs = [e["sysid"] for e in lines if e["message"] == "Takeoff detected"]
+    assert takeoffs == [1, 2, 3], lines
+    fault = next(e for e in lines if e["message"].startswith("Failure injected"))
+    # the chapter's fault: follower 1 (system id 2), rotor 1 at half torque, from 4 s
+    assert (fault["level"], fault["sysid"], fault["t"]) == ("WARN", 2, 4.0), fault
+    assert all(e["target"] == "x4::vehicle" and isinstance(e["t"], float) for e in lines)

@@ -268,3 +268,55 @@ fn a_stream_of_refused_setpoints_is_one_warning_a_second_with_the_repeats_counte
     assert_eq!(refused[1]["repeats"], 99);
     assert_eq!(refused[2]["repeats"], 99);
 }
+
+/// The headless run's console, as JSON lines.
+fn headless(threads: usize) -> String {
+    use sitl_plant::harness::{MemorySink, NoClock, RunOptions, builtin, run};
+    let json = Buffer::default();
+    let subscriber =
+        tracing_subscriber::registry().with(ConsoleLayer::new(Format::Json, json.clone()));
+    tracing::subscriber::with_default(subscriber, || {
+        let scenario = builtin("reconfigure", None).unwrap();
+        let opts = RunOptions {
+            threads,
+            log_every: 1000,
+            ..RunOptions::default()
+        };
+        run(
+            &scenario,
+            &opts,
+            &mut MemorySink { rows: Vec::new() },
+            &NoClock,
+        )
+        .unwrap();
+    });
+    json.text()
+}
+
+#[test]
+fn a_headless_run_tells_its_take_offs_and_layout_changes_the_same_on_any_thread_count() {
+    let serial = headless(1);
+    assert_eq!(serial, headless(1), "the same run, the same bytes");
+    assert_eq!(serial, headless(3), "threads change nothing");
+    let lines: Vec<Value> = serial
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let takeoffs: Vec<u64> = lines
+        .iter()
+        .filter(|j| j["message"] == "Takeoff detected")
+        .map(|j| j["sysid"].as_u64().unwrap())
+        .collect();
+    assert_eq!(takeoffs, [1, 2, 3], "{serial}");
+    // reconfigure: the leader handed on at 6 s, the spacing changed at 8 s
+    let changes: Vec<f64> = lines
+        .iter()
+        .filter(|j| j["target"] == "x4::leader")
+        .map(|j| j["t"].as_f64().unwrap())
+        .collect();
+    assert_eq!(changes.len(), 2, "{serial}");
+    assert!(
+        (6.0..6.1).contains(&changes[0]) && (8.0..8.1).contains(&changes[1]),
+        "{serial}"
+    );
+}
