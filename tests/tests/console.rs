@@ -1,5 +1,6 @@
 //! The console of a scripted flight in the SITL world, socket-free: a refused command, arming,
-//! a take-off, a two-waypoint mission, an offboard-loss failsafe and a landing, each a
+//! a take-off, a two-waypoint mission, an offboard-loss failsafe and a landing (and, apart, a
+//! stream of refused setpoints, a crash and a headless run), each a
 //! `tracing` event with the vehicle's system id and the simulation time, captured in both of
 //! the console's formats (PX4-like text and JSON lines) and checked in order.
 
@@ -318,5 +319,47 @@ fn a_headless_run_tells_its_take_offs_and_layout_changes_the_same_on_any_thread_
     assert!(
         (6.0..6.1).contains(&changes[0]) && (8.0..8.1).contains(&changes[1]),
         "{serial}"
+    );
+}
+
+#[test]
+fn a_crash_is_an_error_on_the_console() {
+    use sitl_plant::physics::PlantState;
+    let json = Buffer::default();
+    let subscriber =
+        tracing_subscriber::registry().with(ConsoleLayer::new(Format::Json, json.clone()));
+    tracing::subscriber::with_default(subscriber, || {
+        let mut world = SitlWorld::new(&SitlOptions {
+            vehicles: 2,
+            ..SitlOptions::default()
+        });
+        let (_links, mut host) = bus(&world.initial_telemetry());
+        world.step(&mut host);
+        let (_, agent) = world.vehicle_mut(1).unwrap();
+        let above = agent.body.state().position - nalgebra::Vector3::new(0.0, 0.0, 5.0);
+        agent.body.set_state(PlantState::at_rest(above, 0.0));
+        for _ in 0..1200 {
+            world.step(&mut host);
+        }
+    });
+    let crash: Value = json
+        .text()
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap())
+        .find(|j| {
+            j["message"]
+                .as_str()
+                .unwrap()
+                .starts_with("Crash: hit the ground")
+        })
+        .unwrap_or_else(|| panic!("{}", json.text()));
+    assert_eq!(
+        (&crash["level"], &crash["sysid"]),
+        (&"ERROR".into(), &2.into()),
+        "{crash}"
+    );
+    assert!(
+        (0.9..1.2).contains(&crash["t"].as_f64().unwrap()),
+        "{crash}"
     );
 }
