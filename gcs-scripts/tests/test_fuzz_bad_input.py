@@ -62,8 +62,10 @@ def test_a_hovering_vehicle_refuses_bad_input_by_field_and_stays_put(swarm):
     denied_with_text(
         c, lambda: c.mav.command_long_send(1, 1, 192, 0, -1, 0, 0, nan, nan, nan, 1e9), 192, "away"
     )
+    # a speed above MPC_XY_VEL_MAX is flown at the limit with a warning, as PX4 does; one that
+    # is not a number is refused
     denied_with_text(
-        c, lambda: c.mav.command_long_send(1, 1, 178, 0, 1, 1e9, -1, 0, 0, 0, 0), 178, "speed"
+        c, lambda: c.mav.command_long_send(1, 1, 178, 0, 1, nan, -1, 0, 0, 0, 0), 178, "speed"
     )
     denied_with_text(
         c,
