@@ -116,7 +116,7 @@ fn print_gust_variants() {
     t4.translation.observer_xy.tau = 0.005;
     t4.attitude.alpha_max = 1e3;
     t4.attitude_reference.rate_feed_forward = false;
-    variants.push(("recipe hover tuning", t4));
+    variants.push(("prototype hover tuning", t4));
     let mut t5 = t3;
     t5.attitude.omega_tilt = 8.0;
     t5.rotor.omega = 40.0;

@@ -127,7 +127,7 @@ fn the_fault_adds_at_most_5_cm_rms_and_15_cm_max_to_follower_1() {
 /// Rotor 1 of follower 1 is commanded about twice the torque it needs without the fault once
 /// the loss is learned, and its speed comes back to where it was. Paired runs, the same
 /// window: a window before the fault in the faulted run measures the manoeuvre of that moment
-/// (with `Tuning::dryden_search` rotor 1 sits at 0.069 N·m over [3.5, 4] s, below its
+/// (with the default tuning rotor 1 sits at 0.069 N·m over [3.5, 4] s, below its
 /// 0.087 N·m hover torque), not the torque this flight needs.
 #[test]
 fn the_faulted_rotor_torque_doubles_while_its_speed_recovers() {

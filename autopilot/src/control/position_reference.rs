@@ -138,9 +138,9 @@ impl PositionShaper {
 mod tests {
     use super::*;
 
-    /// The prototype's round-2 position reference, the reference these tests were written against.
+    /// The prototype's position reference, the reference these tests were written against.
     fn tuning() -> PositionReferenceTuning {
-        crate::control::Tuning::recipe_round2().position_reference
+        crate::control::Tuning::prototype().position_reference
     }
 
     #[test]

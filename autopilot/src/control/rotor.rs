@@ -258,9 +258,9 @@ impl RotorLoop {
 mod tests {
     use super::*;
 
-    /// The prototype's round-2 rotor loop, the reference these tests were written against.
+    /// The prototype's rotor loop, the reference these tests were written against.
     pub(crate) fn tuning() -> RotorTuning {
-        crate::control::Tuning::recipe_round2().rotor
+        crate::control::Tuning::prototype().rotor
     }
 
     /// Four rotors following a ramp of `pattern` × 100 rad/s² from hover for 0.2 s: the

@@ -27,9 +27,9 @@ pub struct StartSchedule {
 }
 
 impl Default for StartSchedule {
-    /// The chapter's holds. Placement's blend is the Dryden search's (`Tuning::dryden_search`;
-    /// its climb is then stretched to keep under ENTRY_CLIMB_SPEED); Anti-Collision's stays at
-    /// the prototype's 3.82 s: a search's shorter one had follower 2 catch up at 5.7 m/s,
+    /// The chapter's holds. Placement's blend was searched with the default tuning
+    /// (`Tuning::default()`; its climb is then stretched to keep under ENTRY_CLIMB_SPEED);
+    /// Anti-Collision's stays at the prototype's 3.82 s: a search's shorter one had follower 2 catch up at 5.7 m/s,
     /// more than a vehicle accepts in OFFBOARD (5 m/s).
     fn default() -> Self {
         StartSchedule {

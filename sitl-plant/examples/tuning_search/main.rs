@@ -23,27 +23,33 @@
 //! alongside. `probe` prints every figure of both parts for one tuning, with all 20 Dryden seeds of
 //! `x4 sim paper --seeds 20`. `--from FILE` starts from a JSON file
 //! `{"tuning": …, "blends": [T1, T2]}` as the search prints it; without it the start is
-//! `Tuning::default()` (or, with `--recipe`, `Tuning::recipe_round2()`) and the formation's default
+//! `Tuning::default()` (or, with `--prototype`, `Tuning::prototype()`) and the formation's default
 //! blends; `NAME=VALUE` arguments (names as in `NAMES`) override single values of the start.
-//! `seed5-candidate.json` next to this file is the best of a 100-round search (seed 5) scored on
-//! both parts: it meets the nominal paper-nofault figures and keeps the formation in 26 of 28
-//! robustness cases, but misses the single-vehicle gust ratio (peak 0.246 m against 0.219 m), so it
-//! is not the default; continue from it.
-//! `next-candidate.args` holds the NAME=VALUE overrides of the best of two more searches from
-//! `Tuning::formation_search` (seed 16 with all 20 Dryden seeds of `paper` in the score, then seed
-//! 17 with the single-vehicle gust ratio as a hard constraint): `probe $(cat next-candidate.args)`
-//! keeps the formation in all 20 Dryden seeds and every mass/inertia case with no tumble, at the
-//! gust ratio's limit (0.219 m), but its hover error (1.3 mm) misses the hover's 1 mm, follower 1
-//! is at 0.135 m RMS in `paper` and `reconfigure` settles in 4.9 s: not the default; the next
-//! search starts from it.
-//! `robust-candidate.args` is the best of a search from `Tuning::formation_search` (with the 3 s
-//! climb, yaw give 0.08) with all 20 Dryden seeds scored (`--dryden 20`, seed 22, 27 rounds): the
-//! formation is kept in all 20 and, unlike a search fitted to those seeds alone, it holds on fresh
-//! ones (`probe --seeds-from 20` / `40`: 2 and 4 of 20 fail, no tumble; `formation_search` fails 5
-//! and 4 with a tumble each), but follower 1 is at 0.106 m in `paper`, the fault adds 0.054 m RMS
-//! and 0.160 m max and rotor 1's torque goes ×2.52: not the default; continue from it with the
-//! fault's figures weighed more. With η's forgetting time set to 1.2 s by hand it meets them, and
-//! is `Tuning::dryden_search`, the default since.
+//! The default tuning is the best of a search from `previous-default.json` (with the 3 s climb,
+//! yaw give 0.08) with all 20 Dryden seeds scored (`--dryden 20`, seed 22, 27 rounds), with η's
+//! forgetting time then set to 1.2 s by hand; the files next to this one are the other
+//! candidates and starts worth keeping:
+//! - `previous-default.json` is the default before it (with its blends), from searches scored
+//!   on the single-vehicle figures and the formation's with four Dryden seeds. It is what the
+//!   default is compared with on fresh Dryden seeds (`probe --from previous-default.json
+//!   --seeds-from 20` / `40`: 5 and 4 of 20 fail, with a tumble each, against the default's 2
+//!   and 4 with none) and what the 2 s and 3 s take-off climbs were compared with.
+//! - `seed5-candidate.json` is the best of a 100-round search (seed 5) scored on both parts: it
+//!   meets the nominal paper-nofault figures and keeps the formation in 26 of 28 robustness
+//!   cases, but misses the single-vehicle gust ratio (peak 0.246 m against 0.219 m), so it is
+//!   not the default; continue from it.
+//! - `next-candidate.args` holds the NAME=VALUE overrides of the best of two more searches from
+//!   `previous-default.json` (seed 16 with all 20 Dryden seeds of `paper` in the score, then
+//!   seed 17 with the single-vehicle gust ratio as a hard constraint): `probe $(cat
+//!   next-candidate.args)` keeps the formation in all 20 Dryden seeds and every mass/inertia
+//!   case with no tumble, at the gust ratio's limit (0.219 m), but its hover error (1.3 mm)
+//!   misses the hover's 1 mm, follower 1 is at 0.135 m RMS in `paper` and `reconfigure` settles
+//!   in 4.9 s: not the default; a next search could start from it.
+//! - `robust-candidate.args` is the default as the search printed it, with η's forgetting time
+//!   at the search's 2.29 s: the formation is kept in all 20 seeds and, unlike a search fitted
+//!   to those seeds alone, it holds on fresh ones (`probe --seeds-from 20` / `40`: 2 and 4 of 20
+//!   fail, no tumble), but follower 1 is at 0.106 m in `paper`, the fault adds 0.054 m RMS and
+//!   0.160 m max and rotor 1's torque goes ×2.52; with 1.2 s it meets them.
 #[path = "../../tests/closed_loop_support.rs"]
 mod support;
 
@@ -413,8 +419,8 @@ fn main() {
         .and_then(|i| argv.get(i + 1))
         .map(|p| load(p));
     let sched = StartSchedule::default();
-    let start = if argv.iter().any(|a| a == "--recipe") {
-        Tuning::recipe_round2()
+    let start = if argv.iter().any(|a| a == "--prototype") {
+        Tuning::prototype()
     } else {
         Tuning::default()
     };
