@@ -1,13 +1,11 @@
 //! Hover under the chapter's gusts and under a 50 % torque loss on rotor 1.
-#[path = "closed_loop_support.rs"]
-mod support;
+mod common;
 use autopilot::control::{ControllerKind, Tuning};
-use support::*;
+use common::*;
 
 /// Gust hover, judged from t = 2.5 s (after the 2 s take-off; the gusts start at 3 s).
 fn gust_log(kind: ControllerKind) -> Vec<Sample> {
-    let mut sc = Scenario::new(10.0, takeoff);
-    sc.wind = chapter_wind();
+    let sc = gust_hover(10.0);
     fly(kind, &Tuning::default(), &sc)
 }
 
@@ -49,8 +47,7 @@ fn translation_observer_tracks_the_z_gust() {
 
 #[test]
 fn torque_loss_on_rotor_1_is_absorbed_and_its_torque_doubles() {
-    let mut sc = Scenario::new(15.0, takeoff);
-    sc.faults = vec![half_torque_rotor1(6.0)];
+    let sc = rotor1_fault_hover();
     let log = fly(ControllerKind::Smdo, &Tuning::default(), &sc);
     let excursion = max_over(&log, 6.0, 15.0, error);
     assert!(excursion < 0.05, "excursion {excursion} m");

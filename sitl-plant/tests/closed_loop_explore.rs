@@ -1,15 +1,14 @@
 //! Scratch: prints the figures of every closed-loop case (run with --nocapture, --ignored).
-#[path = "closed_loop_support.rs"]
-mod support;
+mod common;
 use autopilot::control::{ControllerKind, Tuning};
-use support::*;
+use common::*;
 
 #[test]
 #[ignore = "exploration: prints the single-vehicle figures of the default tuning (--release -- --ignored --nocapture); the asserted versions are in closed_loop_*.rs"]
 fn print_figures() {
     let t = Tuning::default();
     for kind in [ControllerKind::Smdo, ControllerKind::Pid] {
-        let log = fly(kind, &t, &Scenario::new(15.0, takeoff));
+        let log = fly(kind, &t, &hover(15.0));
         println!(
             "{kind:?} hover: err last5 {:.2e} m, spread {:.3e}, max tilt {:.1}°, peak err {:.3}",
             max_over(&log, 10.0, 15.0, error),
@@ -17,7 +16,7 @@ fn print_figures() {
             max_over(&log, 0.0, 15.0, |s| s.tilt).to_degrees(),
             max_over(&log, 0.0, 15.0, error)
         );
-        let log = fly(kind, &t, &Scenario::new(25.0, steps));
+        let log = fly(kind, &t, &steps());
         for (i, t0) in STEP_TIMES[..3].iter().enumerate() {
             let size = if i == 2 { -1.0 } else { 1.0 };
             let (ts, os) = step_response(&log, i, *t0, t0 + 5.0, size);
@@ -40,17 +39,13 @@ fn print_figures() {
 fn print_disturbance_figures() {
     let t = Tuning::default();
     for kind in [ControllerKind::Smdo, ControllerKind::Pid] {
-        let mut sc = Scenario::new(15.0, takeoff);
-        sc.wind = chapter_wind();
+        let sc = gust_hover(15.0);
         let log = fly(kind, &t, &sc);
         println!(
             "{kind:?} gust: peak err t>=2.5 {:.4} m (h {:.4} v {:.4}), t>=0 {:.4}, max tilt {:.1}°",
             max_over(&log, 2.5, 15.0, error),
-            max_over(&log, 2.5, 15.0, |s| (s.position - s.setpoint.position)
-                .xy()
-                .norm()),
-            max_over(&log, 2.5, 15.0, |s| (s.position.z - s.setpoint.position.z)
-                .abs()),
+            max_over(&log, 2.5, 15.0, |s| (s.position - s.command).xy().norm()),
+            max_over(&log, 2.5, 15.0, |s| (s.position.z - s.command.z).abs()),
             max_over(&log, 0.0, 15.0, error),
             max_over(&log, 0.0, 15.0, |s| s.tilt).to_degrees()
         );
@@ -65,8 +60,7 @@ fn print_disturbance_figures() {
                 s.v_hat_translation.as_slice()
             );
         }
-        let mut sc = Scenario::new(15.0, takeoff);
-        sc.faults = vec![half_torque_rotor1(6.0)];
+        let sc = rotor1_fault_hover();
         let log = fly(kind, &t, &sc);
         let before = mean_over(&log, 5.0, 6.0, |s| s.torque_command[0]);
         let after = mean_over(&log, 12.0, 15.0, |s| s.torque_command[0]);
@@ -80,8 +74,7 @@ fn print_disturbance_figures() {
 }
 
 fn gust_peak(kind: ControllerKind, t: &Tuning) -> (f64, f64, f64) {
-    let mut sc = Scenario::new(10.0, takeoff);
-    sc.wind = chapter_wind();
+    let sc = gust_hover(10.0);
     let log = fly(kind, t, &sc);
     let v = at(&log, 6.5).v_hat_translation.z;
     (
@@ -130,7 +123,6 @@ fn print_gust_variants() {
 #[test]
 #[ignore = "exploration: prints noisy-sensor hover, step and Dryden figures of two attitude-reference tunings, for the search; asserts nothing"]
 fn print_noise_variants() {
-    use sitl_plant::physics::SensorModel;
     let base = Tuning::default();
     let mut fast = base;
     fast.attitude_reference.k_r = 30.0;
@@ -140,15 +132,9 @@ fn print_noise_variants() {
     fast.attitude_reference.rate_max = 2.5;
     for (name, t) in [("default", base), ("fast ref", fast)] {
         for kind in [ControllerKind::Smdo, ControllerKind::Pid] {
-            let mut sc = Scenario::new(15.0, takeoff);
-            sc.sensors = SensorModel::typical();
-            let log = fly(kind, &t, &sc);
-            let mut sc2 = Scenario::new(25.0, steps);
-            sc2.sensors = SensorModel::typical();
-            let log2 = fly(kind, &t, &sc2);
-            let mut sc3 = Scenario::new(15.0, takeoff);
-            sc3.sensors = SensorModel::typical();
-            sc3.wind = dryden(1);
+            let log = fly(kind, &t, &robust_case(true, 1.0, [1.0; 3], None));
+            let log2 = fly(kind, &t, &robust_case(false, 1.0, [1.0; 3], None));
+            let sc3 = robust_case(true, 1.0, [1.0; 3], Some(1));
             let log3 = fly(kind, &t, &sc3);
             println!(
                 "{name} {kind:?} noisy hover: max err t>3 {:.3}, max tilt {:.1}; step: max err {:.3}, at-limit {:.3}s; dryden1: max err {:.3} tilt {:.1}",
@@ -169,7 +155,7 @@ fn print_light_mass() {
     for noisy in [false, true] {
         let mut sc = robust_case(true, 0.8, [1.0; 3], None);
         if !noisy {
-            sc.sensors = sitl_plant::physics::SensorModel::ideal();
+            sc.scenario.sensors = sitl_plant::harness::scenario::SensorChoice::Ideal;
         }
         let log = fly(ControllerKind::Smdo, &Tuning::default(), &sc);
         for s in log.iter().step_by(500) {
@@ -196,13 +182,13 @@ fn print_matched_pid() {
         t.attitude.omega_tilt,
         t.attitude.omega_yaw,
     );
-    let log = fly(ControllerKind::Pid, &t, &Scenario::new(15.0, takeoff));
+    let log = fly(ControllerKind::Pid, &t, &hover(15.0));
     println!(
         "matched PID hover: err last5 {:.2e} m, max tilt {:.1}°",
         max_over(&log, 10.0, 15.0, error),
         max_over(&log, 0.0, 15.0, |s| s.tilt).to_degrees()
     );
-    let log = fly(ControllerKind::Pid, &t, &Scenario::new(25.0, steps));
+    let log = fly(ControllerKind::Pid, &t, &steps());
     for (i, t0) in STEP_TIMES[..3].iter().enumerate() {
         let size = if i == 2 { -1.0 } else { 1.0 };
         let (ts, os) = step_response(&log, i, *t0, t0 + 5.0, size);

@@ -1,16 +1,11 @@
 //! `hover` against the plant with the default tuning: take-off to 2 m and hold.
-#[path = "closed_loop_support.rs"]
-mod support;
+mod common;
 use autopilot::control::{ControllerKind, Tuning};
-use support::*;
+use common::*;
 
 #[test]
 fn smdo_hover_holds_position_to_a_millimetre_with_equal_rotor_speeds() {
-    let log = fly(
-        ControllerKind::Smdo,
-        &Tuning::default(),
-        &Scenario::new(15.0, takeoff),
-    );
+    let log = fly(ControllerKind::Smdo, &Tuning::default(), &hover(15.0));
     let err = max_over(&log, 10.0, 15.0, error);
     let spread = rotor_spread(&log, 10.0, 15.0);
     assert!(err < 1e-3, "position error over the last 5 s: {err} m");
@@ -26,11 +21,7 @@ fn smdo_hover_holds_position_to_a_millimetre_with_equal_rotor_speeds() {
 
 #[test]
 fn pid_hover_holds_position_to_a_millimetre_with_equal_rotor_speeds() {
-    let log = fly(
-        ControllerKind::Pid,
-        &Tuning::default(),
-        &Scenario::new(15.0, takeoff),
-    );
+    let log = fly(ControllerKind::Pid, &Tuning::default(), &hover(15.0));
     let err = max_over(&log, 10.0, 15.0, error);
     let spread = rotor_spread(&log, 10.0, 15.0);
     assert!(err < 1e-3, "position error over the last 5 s: {err} m");
@@ -42,7 +33,7 @@ fn pid_hover_holds_position_to_a_millimetre_with_equal_rotor_speeds() {
 
 #[test]
 fn the_same_run_gives_the_same_commands_bit_for_bit() {
-    let sc = Scenario::new(3.0, takeoff);
+    let sc = hover(3.0);
     let a = fly(ControllerKind::Smdo, &Tuning::default(), &sc);
     let b = fly(ControllerKind::Smdo, &Tuning::default(), &sc);
     assert!(

@@ -2,17 +2,20 @@
 //! each inertia axis at −20 %, 0 and +20 % (all 81 combinations) and 10 Dryden "light" seeds,
 //! each for `hover` and `step`. No tumble (tilt ≤ 60°), no ground contact after take-off, and at
 //! most 0.3 m RMS from the tracked reference after take-off.
-#[path = "closed_loop_support.rs"]
-mod support;
+mod common;
 use autopilot::control::{ControllerKind, Tuning};
+use common::*;
 use rayon::prelude::*;
-use support::*;
+use sitl_plant::harness::sweep::robustness_cases;
 
 fn run_matrix(kind: ControllerKind) -> Vec<(String, Robustness)> {
     let t = Tuning::default();
-    robustness_matrix()
+    robustness_cases()
         .into_par_iter()
-        .map(|(name, sc)| (name, robustness(&fly(kind, &t, &sc))))
+        .map(|c| {
+            let r = robustness(&fly(kind, &t, &c));
+            (c.name, r)
+        })
         .collect()
 }
 

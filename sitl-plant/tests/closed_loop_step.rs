@@ -1,13 +1,12 @@
 //! `step` against the plant with the default tuning: raw 1 m steps in x, y and up, then a 90°
 //! yaw step. Each position step settles to 2 % within 3.5 s with overshoot < 10 %, no torque
 //! stays at a limit for more than 0.3 s, and the yaw step loses at most 5 cm.
-#[path = "closed_loop_support.rs"]
-mod support;
+mod common;
 use autopilot::control::{ControllerKind, Tuning};
-use support::*;
+use common::*;
 
 fn check(kind: ControllerKind) {
-    let log = fly(kind, &Tuning::default(), &Scenario::new(25.0, steps));
+    let log = fly(kind, &Tuning::default(), &steps());
     for (axis, t0) in STEP_TIMES[..3].iter().enumerate() {
         let size = if axis == 2 { -1.0 } else { 1.0 };
         let (settle, over) = step_response(&log, axis, *t0, t0 + 5.0, size);

@@ -11,7 +11,8 @@
 //! parallel and keeps the best. Every sample is printed, so nothing is hand-picked. The score is
 //! 100 per failed robustness case plus hinge penalties that start 10 % inside each threshold
 //! (see `score`):
-//! - the single-vehicle figures on the closed-loop tests' own loop: hover, steps, gust hover,
+//! - the single-vehicle figures of the closed-loop tests (`sitl-plant/tests/common/`, the
+//!   harness's loop on the built-in `hover` and `step`): hover, steps, gust hover,
 //!   rotor-1 fault, and a fixed 22-case subset of the robustness matrix (corners, light
 //!   anisotropic cases, three Dryden seeds) with typical sensor noise;
 //! - the formation's figures through the harness (`sitl_plant::harness::run` on the built-in
@@ -50,20 +51,20 @@
 //!   to those seeds alone, it holds on fresh ones (`probe --seeds-from 20` / `40`: 2 and 4 of 20
 //!   fail, no tumble), but follower 1 is at 0.106 m in `paper`, the fault adds 0.054 m RMS and
 //!   0.160 m max and rotor 1's torque goes ×2.52; with 1.2 s it meets them.
-#[path = "../../tests/closed_loop_support.rs"]
-mod support;
+#[path = "../../tests/common/mod.rs"]
+mod common;
 
 mod paper;
 
 use autopilot::control::{ControllerKind, Tuning};
 use autopilot::formation::StartSchedule;
+use common::*;
 use paper::{Blends, Nominal, PaperRun, RobustCase, dryden_cases, mass_inertia_cases};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal, Uniform};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use support::*;
 
 /// What the search varies: the tuning and the follower blends.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
@@ -173,8 +174,7 @@ fn set(base: &Candidate, x: &[f64]) -> Candidate {
 
 /// PID (PX4 defaults) gust peak, measured once by the same code: the bar for the 3× ratio.
 fn pid_gust_peak() -> f64 {
-    let mut sc = Scenario::new(10.0, takeoff);
-    sc.wind = chapter_wind();
+    let sc = gust_hover(10.0);
     max_over(
         &fly(ControllerKind::Pid, &Tuning::default(), &sc),
         2.5,
@@ -188,14 +188,14 @@ fn hinge(m: f64, thr: f64) -> f64 {
     10.0 * (m / thr - 0.9).max(0.0)
 }
 
-/// The single-vehicle part of the score, on the closed-loop tests' own loop.
+/// The single-vehicle part of the score, on the closed-loop tests' flights.
 fn score_single_vehicle(t: &Tuning, pid_peak: f64) -> (f64, String) {
     let k = ControllerKind::Smdo;
     let mut s = 0.0;
-    let hover = fly(k, t, &Scenario::new(15.0, takeoff));
-    let e_h = max_over(&hover, 10.0, 15.0, error);
-    s += hinge(e_h, 1e-3) + hinge(rotor_spread(&hover, 10.0, 15.0), 0.005);
-    let st = fly(k, t, &Scenario::new(25.0, steps));
+    let h = fly(k, t, &hover(15.0));
+    let e_h = max_over(&h, 10.0, 15.0, error);
+    s += hinge(e_h, 1e-3) + hinge(rotor_spread(&h, 10.0, 15.0), 0.005);
+    let st = fly(k, t, &steps());
     let mut worst_settle: f64 = 0.0;
     let mut worst_over: f64 = 0.0;
     for (axis, t0) in STEP_TIMES[..3].iter().enumerate() {
@@ -208,9 +208,7 @@ fn score_single_vehicle(t: &Tuning, pid_peak: f64) -> (f64, String) {
     let yaw_loss = max_over(&st, STEP_TIMES[3], 25.0, error);
     s +=
         hinge(worst_settle, 3.5) + hinge(worst_over, 0.1) + hinge(lim, 0.3) + hinge(yaw_loss, 0.05);
-    let mut sc = Scenario::new(10.0, takeoff);
-    sc.wind = chapter_wind();
-    let g = fly(k, t, &sc);
+    let g = fly(k, t, &gust_hover(10.0));
     let peak = max_over(&g, 2.5, 10.0, error);
     let vy = {
         let wd = (at(&g, 4.251).wind.y - at(&g, 4.249).wind.y) / 0.002;
@@ -221,9 +219,7 @@ fn score_single_vehicle(t: &Tuning, pid_peak: f64) -> (f64, String) {
         (at(&g, 6.5).v_hat_translation.z + wd).abs() / std::f64::consts::PI
     };
     s += 3.0 * hinge(peak, pid_peak / 3.0) + hinge(vy, 0.1) + hinge(vz, 0.1) + peak;
-    let mut sc = Scenario::new(15.0, takeoff);
-    sc.faults = vec![half_torque_rotor1(6.0)];
-    let f = fly(k, t, &sc);
+    let f = fly(k, t, &rotor1_fault_hover());
     let exc = max_over(&f, 6.0, 15.0, error);
     let ratio = mean_over(&f, 12.0, 15.0, |x| x.torque_command[0])
         / mean_over(&f, 5.0, 6.0, |x| x.torque_command[0]);
