@@ -18,6 +18,7 @@ use autopilot::link::frames::raw_v2;
 use autopilot::link::host::{Outgoing, ReplyTo, Request, VehicleLink, bus};
 use autopilot::link::inbound::{Decoded, Inbound, addressed_to, decode_datagram, translate};
 use autopilot::link::rates::LinkKind;
+use autopilot::link::setpoints::SenderClock;
 use autopilot::vehicle::{
     FlightMode, LandedState, Response, TangentPlane, Telemetry, VehicleCommand,
 };
@@ -269,7 +270,7 @@ fn translate_datagram(
         if !addressed_to(&msg, own) {
             continue;
         }
-        match translate(&msg, &tel(link), plane) {
+        match translate(&msg, SenderClock::Vehicle, &tel(link), plane) {
             Inbound::Vehicle(command, kind) => {
                 c.to_vehicle += 1;
                 let reply = ReplyTo {

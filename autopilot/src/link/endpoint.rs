@@ -9,6 +9,7 @@ use super::inbound::{Decoded, Inbound, ReplyKind, addressed_to, decode_datagram_
 use super::outbound::AUTOPILOT_COMPONENT;
 use super::peers::PeerTable;
 use super::rates::{LinkKind, Streams};
+use super::setpoints::SenderClock;
 use super::tlog::Tlog;
 use super::transfer::Transfers;
 use crate::vehicle::{TangentPlane, Telemetry, VehicleCommand};
@@ -210,15 +211,14 @@ impl Endpoint {
             return;
         }
         let t = self.tel();
-        let mut inbound = translate(&msg, &t, &self.cfg.plane);
         // only the formation leader stamps its setpoints on this vehicle's clock (it maps
-        // its own onto it by TIMESYNC); any other sender's time_boot_ms is its own uptime
-        // (MAVSDK's, a script's), so its setpoints count from their arrival, as in PX4
-        if let Inbound::Vehicle(VehicleCommand::Setpoint(sp), _) = &mut inbound
-            && sys != self.cfg.leader_system
-        {
-            sp.sampled_at = None;
-        }
+        // its own onto it by TIMESYNC)
+        let clock = if sys == self.cfg.leader_system {
+            SenderClock::Vehicle
+        } else {
+            SenderClock::Own
+        };
+        let inbound = translate(&msg, clock, &t, &self.cfg.plane);
         let reply = |kind| ReplyTo {
             link: self.cfg.kind,
             peer: from,

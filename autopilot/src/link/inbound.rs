@@ -10,7 +10,7 @@
 use super::frames::command_header;
 use super::mav_cmd::{LinkCommand, translate_command};
 use super::outbound::AUTOPILOT_COMPONENT;
-use super::setpoints::{global_setpoint, local_setpoint};
+use super::setpoints::{SenderClock, global_setpoint, local_setpoint};
 use crate::vehicle::{MissionItem, ParamQuery, TangentPlane, Telemetry, VehicleCommand};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
@@ -197,18 +197,23 @@ pub fn from_int(v: i32, frame: u8) -> f32 {
     (f64::from(v) * scale) as f32
 }
 
-/// Translates `msg` for a vehicle whose latest state is `t` (local-frame setpoints and
-/// relative altitudes need it).
-pub fn translate(msg: &MavMessage, t: &Telemetry, plane: &TangentPlane) -> Inbound {
+/// Translates `msg`, from a sender whose stamps run on `clock`, for a vehicle whose latest
+/// state is `t` (local-frame setpoints and relative altitudes need it).
+pub fn translate(
+    msg: &MavMessage,
+    clock: SenderClock,
+    t: &Telemetry,
+    plane: &TangentPlane,
+) -> Inbound {
     use MavMessage as M;
     match msg {
         M::COMMAND_LONG(c) => translate_command(&c.into(), t, plane),
         M::COMMAND_INT(c) => translate_command(&c.into(), t, plane),
-        M::SET_POSITION_TARGET_LOCAL_NED(s) => match local_setpoint(s, t) {
+        M::SET_POSITION_TARGET_LOCAL_NED(s) => match local_setpoint(s, t, clock) {
             Ok(sp) => Inbound::Vehicle(VehicleCommand::Setpoint(sp), ReplyKind::Silent),
             Err(why) => Inbound::Notice(why),
         },
-        M::SET_POSITION_TARGET_GLOBAL_INT(s) => match global_setpoint(s, t, plane) {
+        M::SET_POSITION_TARGET_GLOBAL_INT(s) => match global_setpoint(s, t, plane, clock) {
             Ok(sp) => Inbound::Vehicle(VehicleCommand::Setpoint(sp), ReplyKind::Silent),
             Err(why) => Inbound::Notice(why),
         },

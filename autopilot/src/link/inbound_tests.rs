@@ -60,7 +60,7 @@ fn commands_map_to_vehicle_commands_or_link_answers() {
         [1.0, nan, nan, nan, nan, nan, nan],
     );
     assert_eq!(
-        translate(&arm, &tel(), &plane),
+        translate(&arm, SenderClock::Vehicle, &tel(), &plane),
         Inbound::Vehicle(
             VehicleCommand::Arm {
                 arm: true,
@@ -74,7 +74,7 @@ fn commands_map_to_vehicle_commands_or_link_answers() {
         [29.0, 6.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert_eq!(
-        translate(&mode, &tel(), &plane),
+        translate(&mode, SenderClock::Vehicle, &tel(), &plane),
         Inbound::Vehicle(
             VehicleCommand::SetMode(FlightMode::Offboard),
             ReplyKind::CommandAck(176)
@@ -85,7 +85,7 @@ fn commands_map_to_vehicle_commands_or_link_answers() {
         [30.0, 1e5, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert_eq!(
-        translate(&rate, &tel(), &plane),
+        translate(&rate, SenderClock::Vehicle, &tel(), &plane),
         Inbound::Link(LinkCommand::SetInterval {
             message: 30,
             interval_us: 1e5
@@ -93,7 +93,7 @@ fn commands_map_to_vehicle_commands_or_link_answers() {
     );
     let unknown = long(mav::MavCmd::MAV_CMD_DO_SET_SERVO, [0.0; 7]);
     assert!(matches!(
-        translate(&unknown, &tel(), &plane),
+        translate(&unknown, SenderClock::Vehicle, &tel(), &plane),
         Inbound::Link(LinkCommand::Ack {
             result: mav::MavResult::MAV_RESULT_UNSUPPORTED,
             ..
@@ -124,6 +124,7 @@ fn local_setpoints_follow_mask_and_frame_and_nan_is_named() {
     };
     let r = translate(
         &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s.clone()),
+        SenderClock::Vehicle,
         &tel(),
         &plane,
     );
@@ -139,6 +140,7 @@ fn local_setpoints_follow_mask_and_frame_and_nan_is_named() {
     s.x = f32::NAN;
     match translate(
         &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s.clone()),
+        SenderClock::Vehicle,
         &tel(),
         &plane,
     ) {
@@ -151,6 +153,7 @@ fn local_setpoints_follow_mask_and_frame_and_nan_is_named() {
     assert!(matches!(
         translate(
             &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s),
+            SenderClock::Vehicle,
             &tel(),
             &plane
         ),
@@ -178,7 +181,9 @@ fn legacy_mission_items_become_int_items() {
         autocontinue: 1,
         mission_type: mav::MavMissionType::MAV_MISSION_TYPE_MISSION,
     });
-    let Inbound::MissionItem { seq, item, .. } = translate(&m, &tel(), &plane) else {
+    let Inbound::MissionItem { seq, item, .. } =
+        translate(&m, SenderClock::Vehicle, &tel(), &plane)
+    else {
         panic!()
     };
     assert_eq!(seq, 2);
@@ -198,6 +203,7 @@ fn undefined_type_mask_bits_are_refused_by_name() {
     };
     match translate(
         &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s),
+        SenderClock::Vehicle,
         &tel(),
         &TangentPlane::default(),
     ) {
@@ -404,4 +410,34 @@ fn do_orbit_carries_its_circle_and_leaves_nan_fields_unset() {
         translate_command(&c, &t, &plane),
         Inbound::Link(LinkCommand::Ack { why: Some(_), .. })
     ));
+}
+
+#[test]
+fn only_a_sender_on_the_vehicles_clock_stamps_its_setpoints() {
+    let plane = TangentPlane::default();
+    let s = mav::SET_POSITION_TARGET_LOCAL_NED_DATA {
+        time_boot_ms: 12_340,
+        z: -2.5,
+        type_mask: mav::PositionTargetTypemask::from_bits_truncate(0x9F8),
+        target_system: 1,
+        target_component: 1,
+        coordinate_frame: mav::MavFrame::MAV_FRAME_LOCAL_NED,
+        ..Default::default()
+    };
+    let stamp_of = |clock| match translate(
+        &MavMessage::SET_POSITION_TARGET_LOCAL_NED(s.clone()),
+        clock,
+        &tel(),
+        &plane,
+    ) {
+        Inbound::Vehicle(VehicleCommand::Setpoint(sp), _) => sp.sampled_at,
+        other => panic!("not a setpoint: {other:?}"),
+    };
+    // the formation leader's stamp is the instant the sample is for
+    assert_eq!(
+        stamp_of(SenderClock::Vehicle),
+        Some(TimeUs::from_millis(12_340))
+    );
+    // anyone else's time_boot_ms is its own uptime: the setpoint counts from its arrival
+    assert_eq!(stamp_of(SenderClock::Own), None);
 }

@@ -7,6 +7,19 @@ use crate::vehicle::{Geodetic, OffboardSetpoint, TangentPlane, Telemetry};
 use mavlink::dialects::common as mav;
 use nalgebra::{Rotation3, Vector3};
 
+/// Whose clock a sender's `time_boot_ms` runs on, which decides whether a setpoint's stamp
+/// says when it is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SenderClock {
+    /// The vehicle's own: the formation leader maps its clock onto each vehicle's by
+    /// TIMESYNC and stamps its setpoints in it, so a stamp is the instant the sample is for.
+    Vehicle,
+    /// The sender's own uptime (MAVSDK, a script, a ground station): its stamps say nothing
+    /// of the vehicle's time, so its setpoints count from their arrival, as PX4 takes every
+    /// setpoint.
+    Own,
+}
+
 const IGNORE_POS: u16 = 0b111;
 const IGNORE_VEL: u16 = 0b111 << 3;
 const IGNORE_ACC: u16 = 0b111 << 6;
@@ -93,10 +106,11 @@ fn parts(p: &Parts, here: Vector3<f64>) -> Result<OffboardSetpoint, String> {
 }
 
 /// SET_POSITION_TARGET_LOCAL_NED in frame LOCAL_NED (1), LOCAL_OFFSET_NED (7), BODY_NED (8) or
-/// BODY_OFFSET_NED (9), for a vehicle in state `t`.
+/// BODY_OFFSET_NED (9), for a vehicle in state `t`, from a sender whose stamps run on `clock`.
 pub fn local_setpoint(
     s: &mav::SET_POSITION_TARGET_LOCAL_NED_DATA,
     t: &Telemetry,
+    clock: SenderClock,
 ) -> Result<OffboardSetpoint, String> {
     let local = t.position - t.local_origin;
     let frame = s.coordinate_frame as u8;
@@ -129,15 +143,17 @@ pub fn local_setpoint(
         9 => sp.position = sp.position.map(|d| local + heading * d),
         _ => {}
     }
-    sp.sampled_at = stamp(s.time_boot_ms);
+    sp.sampled_at = stamp(s.time_boot_ms, clock);
     Ok(sp)
 }
 
-/// SET_POSITION_TARGET_GLOBAL_INT in a global frame (AMSL 0/5, relative 3/6, terrain 10/11).
+/// SET_POSITION_TARGET_GLOBAL_INT in a global frame (AMSL 0/5, relative 3/6, terrain 10/11),
+/// from a sender whose stamps run on `clock`.
 pub fn global_setpoint(
     s: &mav::SET_POSITION_TARGET_GLOBAL_INT_DATA,
     t: &Telemetry,
     plane: &TangentPlane,
+    clock: SenderClock,
 ) -> Result<OffboardSetpoint, String> {
     let frame = s.coordinate_frame as u8;
     let alt = f64::from(s.alt);
@@ -165,13 +181,14 @@ pub fn global_setpoint(
         yaw_rate: s.yaw_rate,
     };
     let mut sp = parts(&p, t.position - t.local_origin)?;
-    sp.sampled_at = stamp(s.time_boot_ms);
+    sp.sampled_at = stamp(s.time_boot_ms, clock);
     Ok(sp)
 }
 
-/// A setpoint's `time_boot_ms` as the instant it is for on the vehicle's clock; 0 (what
-/// most senders put there) says nothing. Whether a stamp is plausible is the vehicle's to
-/// judge against its own clock.
-fn stamp(time_boot_ms: u32) -> Option<TimeUs> {
-    (time_boot_ms != 0).then(|| TimeUs::from_millis(u64::from(time_boot_ms)))
+/// A setpoint's `time_boot_ms` as the instant it is for on the vehicle's clock, when the
+/// sender stamps in it; 0 (what most senders put there) says nothing. Whether a stamp is
+/// plausible is the vehicle's to judge against its own clock.
+fn stamp(time_boot_ms: u32, clock: SenderClock) -> Option<TimeUs> {
+    (clock == SenderClock::Vehicle && time_boot_ms != 0)
+        .then(|| TimeUs::from_millis(u64::from(time_boot_ms)))
 }

@@ -15,6 +15,7 @@ use autopilot::link::inbound::{Inbound, ReplyKind, addressed_to, translate};
 use autopilot::link::mav_cmd::LinkCommand;
 use autopilot::link::outbound::{heartbeat, home_position, status_text, stream};
 use autopilot::link::rates::{LinkKind, ids};
+use autopilot::link::setpoints::SenderClock;
 use autopilot::vehicle::{TangentPlane, Telemetry, VehicleCommand, VehicleEvent};
 use mavlink::dialects::common::{self as mav, MavMessage};
 use mavlink::{MavlinkReader, Message};
@@ -195,7 +196,7 @@ impl LeaderWorld {
                 }
                 continue;
             }
-            match translate(&msg, &t, &self.plane) {
+            match translate(&msg, SenderClock::Vehicle, &t, &self.plane) {
                 Inbound::Vehicle(command, kind) => self.request(i, command, reply(kind)),
                 Inbound::Link(LinkCommand::RequestMessage {
                     command,
