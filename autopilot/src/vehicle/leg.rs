@@ -236,20 +236,24 @@ impl Leg {
     }
 }
 
+/// PX4's defaults (MPC_XY_CRUISE, MPC_Z_VEL_MAX_UP/DN, MPC_ACC_HOR, MPC_ACC_UP_MAX,
+/// MPC_ACC_DOWN_MAX, MPC_JERK_AUTO), for the tests of every guidance that flies legs.
+#[cfg(test)]
+pub(crate) const PX4_LIMITS: LegLimits = LegLimits {
+    speed_xy: 5.0,
+    speed_up: 3.0,
+    speed_down: 1.5,
+    accel_xy: 3.0,
+    accel_up: 4.0,
+    accel_down: 3.0,
+    jerk: 4.0,
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// PX4's defaults.
-    pub(crate) const PX4: LegLimits = LegLimits {
-        speed_xy: 5.0,
-        speed_up: 3.0,
-        speed_down: 1.5,
-        accel_xy: 3.0,
-        accel_up: 4.0,
-        accel_down: 3.0,
-        jerk: 4.0,
-    };
+    const PX4: LegLimits = PX4_LIMITS;
 
     /// Peak horizontal and vertical speed, acceleration and jerk of `leg` sampled each ms,
     /// with the longest time spent at (within 1 % of) the peak horizontal speed.

@@ -47,7 +47,7 @@ pub use leg::{Leg, LegLimits};
 pub use mission::{ItemFrame, MAX_MISSION_ITEMS, Mission, MissionError, MissionItem};
 pub use mode::{FlightMode, LandedState};
 pub use offboard::OffboardState;
-pub use orbit::{OrbitStatus, OrbitYaw};
+pub use orbit::{OrbitSettings, OrbitStatus, OrbitYaw};
 pub use params::{
     MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32, ParamDef, ParamEntry, ParamError, ParamKind,
     ParamOwner, Params,

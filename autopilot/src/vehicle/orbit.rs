@@ -123,6 +123,16 @@ pub struct Orbit {
     phase: Phase,
 }
 
+/// The vehicle's orbit parameters: the bound on every orbit and what one commanded without
+/// a heading behaviour flies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrbitSettings {
+    /// MC_ORBIT_RAD_MAX: the largest radius, m.
+    pub radius_max: f64,
+    /// MC_ORBIT_YAW_MOD: the heading behaviour of an orbit commanded without one.
+    pub yaw: OrbitYaw,
+}
+
 /// Radius and speed within PX4's limits (the speed is cut, never the radius grown).
 fn sanitize(radius: f64, speed: f64, radius_max: f64) -> (f64, f64) {
     let r = radius.clamp(ORBIT_RADIUS_MIN, radius_max.max(ORBIT_RADIUS_MIN));
@@ -133,29 +143,26 @@ fn sanitize(radius: f64, speed: f64, radius_max: f64) -> (f64, f64) {
 
 impl Orbit {
     /// Starts (`current` None) or changes an orbit on `req`, from the reference `from` with
-    /// heading `heading`; the approach leg flies within `limits`.
+    /// heading `heading`, within the vehicle's `settings`; what `req` leaves out is the
+    /// orbit in progress, or MAVLink's defaults and `settings`' heading behaviour for a new
+    /// one. The approach leg flies within `limits`.
     pub(super) fn command(
         current: Option<&Orbit>,
         req: &OrbitRequest,
         from: Vector3<f64>,
         heading: f64,
-        radius_max: f64,
+        settings: &OrbitSettings,
         limits: &LegLimits,
         now: TimeUs,
     ) -> Orbit {
         let (r0, v0, yaw0, z0) = match current {
             Some(o) => (o.radius, o.speed, o.yaw, o.z),
-            None => (
-                ORBIT_RADIUS_MIN,
-                ORBIT_SPEED_DEFAULT,
-                OrbitYaw::FrontToCenter,
-                from.z,
-            ),
+            None => (ORBIT_RADIUS_MIN, ORBIT_SPEED_DEFAULT, settings.yaw, from.z),
         };
         let clockwise = req.radius.map_or(v0 >= 0.0, |r| r > 0.0);
         let magnitude = req.radius.map_or(r0, f64::abs);
         let speed = req.speed.unwrap_or(v0.abs()) * if clockwise { 1.0 } else { -1.0 };
-        let (radius, speed) = sanitize(magnitude, speed, radius_max);
+        let (radius, speed) = sanitize(magnitude, speed, settings.radius_max);
         let center = req.center.unwrap_or_else(|| match current {
             Some(o) => o.center,
             None => from.xy(),
@@ -291,23 +298,22 @@ impl Orbit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::leg::PX4_LIMITS;
 
     /// PX4's defaults for the approach legs.
     fn limits() -> LegLimits {
-        LegLimits {
-            speed_xy: 5.0,
-            speed_up: 3.0,
-            speed_down: 1.5,
-            accel_xy: 3.0,
-            accel_up: 4.0,
-            accel_down: 3.0,
-            jerk: 4.0,
-        }
+        PX4_LIMITS
     }
+
+    /// PX4's defaults: MC_ORBIT_RAD_MAX 1000 m, MC_ORBIT_YAW_MOD 0.
+    const SETTINGS: OrbitSettings = OrbitSettings {
+        radius_max: 1000.0,
+        yaw: OrbitYaw::FrontToCenter,
+    };
 
     /// An orbit on `req` from `from` (heading 0.3 rad) at t = 0.
     fn start(req: OrbitRequest, from: Vector3<f64>) -> Orbit {
-        Orbit::command(None, &req, from, 0.3, 1000.0, &limits(), t(0.0))
+        Orbit::command(None, &req, from, 0.3, &SETTINGS, &limits(), t(0.0))
     }
 
     fn t(s: f64) -> TimeUs {
@@ -444,7 +450,7 @@ mod tests {
             &faster,
             before.position,
             0.0,
-            1000.0,
+            &SETTINGS,
             &limits(),
             t(5.0),
         );

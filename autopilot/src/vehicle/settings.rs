@@ -8,7 +8,7 @@
 //! stops at 4 m/s² where PX4 allows 15; the README's table gives each figure and why.
 
 use super::leg::LegLimits;
-use super::orbit::OrbitYaw;
+use super::orbit::{OrbitSettings, OrbitYaw};
 use super::params::{ParamDef, Params};
 
 /// Typed values of the vehicle's own parameters, refreshed whenever one is set.
@@ -76,10 +76,8 @@ pub struct Settings {
     pub fence_vertical: f64,
     /// GF_ACTION: what a fence breach does (see [`super::geofence::FenceAction`]).
     pub fence_action: f64,
-    /// MC_ORBIT_RAD_MAX: the largest orbit radius, m.
-    pub orbit_radius_max: f64,
-    /// MC_ORBIT_YAW_MOD: the heading behaviour of an orbit commanded without one.
-    pub orbit_yaw: OrbitYaw,
+    /// MC_ORBIT_RAD_MAX and MC_ORBIT_YAW_MOD.
+    pub orbit: OrbitSettings,
 }
 
 /// The vehicle's own parameter definitions with their defaults, for system id `sysid`.
@@ -190,9 +188,11 @@ impl Settings {
             fence_horizontal: v("GF_MAX_HOR_DIST", 0.0),
             fence_vertical: v("GF_MAX_VER_DIST", 0.0),
             fence_action: v("GF_ACTION", 2.0),
-            orbit_radius_max: v("MC_ORBIT_RAD_MAX", 1000.0),
-            orbit_yaw: OrbitYaw::from_mav(v("MC_ORBIT_YAW_MOD", 0.0))
-                .unwrap_or(OrbitYaw::FrontToCenter),
+            orbit: OrbitSettings {
+                radius_max: v("MC_ORBIT_RAD_MAX", 1000.0),
+                yaw: OrbitYaw::from_mav(v("MC_ORBIT_YAW_MOD", 0.0))
+                    .unwrap_or(OrbitYaw::FrontToCenter),
+            },
         }
     }
 }

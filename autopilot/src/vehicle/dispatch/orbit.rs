@@ -65,17 +65,12 @@ impl Vehicle {
             _ => None,
         };
         let limits = self.settings.leg_limits(self.cruise());
-        let heading = self.yaw();
-        let mut first = req;
-        if current.is_none() {
-            first.yaw = first.yaw.or(Some(self.settings.orbit_yaw));
-        }
         let orbit = Orbit::command(
             current.as_ref(),
-            &first,
+            &req,
             here,
-            heading,
-            self.settings.orbit_radius_max,
+            self.yaw(),
+            &self.settings.orbit,
             &limits,
             now,
         );
