@@ -92,6 +92,11 @@ pub struct SimArgs {
     /// Skip drawing figures.
     #[arg(long)]
     no_figures: bool,
+    /// Draw figures/formation.gif, the flight top-down, whatever the number of vehicles
+    /// (drawn by default beyond ten, where it is the formation's main view; for a few
+    /// vehicles it costs several times the flight).
+    #[arg(long)]
+    gif: bool,
     /// Times of the top-down snapshots drawn for more than ten vehicles, s, comma-separated
     /// (default: the start, a third, two thirds and the end of the flight).
     #[arg(long, value_delimiter = ',', value_name = "T")]
@@ -359,8 +364,10 @@ pub fn main(args: SimArgs) -> Result<(), CliError> {
             big_formation_figures(&dir, &trace, &pairs, &snapshots, &leader_at)
                 .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
         }
-        formation_animation(&dir, &trace, &leader_at)
-            .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
+        if n > 10 || args.gif {
+            formation_animation(&dir, &trace, &leader_at)
+                .map_err(|e| anyhow::anyhow!("figures: {e}"))?;
+        }
     }
     summary.log.format = Some(args.log_format);
     summary.wall_time_s = wall.elapsed().as_secs_f64();

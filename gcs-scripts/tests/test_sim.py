@@ -4,6 +4,8 @@ import csv
 import json
 import subprocess
 
+from PIL import Image
+
 CONTRACT = "t,x,y,z,vx,vy,vz,qw,qx,qy,qz,p,q,r,w1,w2,w3,w4,tau1,tau2,tau3,tau4,x_c,y_c,z_c".split(",")
 
 
@@ -40,6 +42,16 @@ def test_hover_writes_the_csv_contract_summary_and_figures(x4_bin, tmp_path):
     png = (out_dir / "figures" / "vehicle-0-position.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out_dir / "figures" / "formation-3d.svg").read_text().lstrip().startswith("<svg")
+    # the top-down GIF is drawn for more than ten vehicles, or when asked for
+    assert not (out_dir / "figures" / "formation.gif").exists()
+
+
+def test_gif_draws_the_top_down_flight_for_a_few_vehicles(x4_bin, tmp_path):
+    out_dir = tmp_path / "hover"
+    sim(x4_bin, "hover", "--log-every", "10", "--gif", "--out", str(out_dir))
+    # a frame every 0.1 s of the 15 s flight
+    with Image.open(out_dir / "figures" / "formation.gif") as gif:
+        assert gif.format == "GIF" and gif.n_frames == 151, gif.n_frames
 
 
 def test_log_every_decimates(x4_bin, tmp_path):
