@@ -168,6 +168,18 @@ def _stop(proc: subprocess.Popen) -> None:
         proc.wait(timeout=10)
 
 
+def interrupt(proc: subprocess.Popen) -> str:
+    """Stops a process started with stdout=PIPE as Ctrl-C does (SIGINT, then a kill after
+    10 s) and returns what it printed."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, _ = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, _ = proc.communicate(timeout=10)
+    return out
+
+
 @contextlib.contextmanager
 def sitl(vehicles: int = 3, speed: float = 1.0, args=(), timeout: float = 20.0,
          x4: Optional[pathlib.Path] = None, offset: Optional[int] = None,

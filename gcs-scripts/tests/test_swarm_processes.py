@@ -32,7 +32,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from pymavlink import mavutil  # noqa: E402
 from formation_telemetry import ned, ned_of_global, scenario_zero  # noqa: E402
-from x4sitl import binary, free_offset, sitl  # noqa: E402
+from x4sitl import binary, free_offset, interrupt, sitl  # noqa: E402
 
 D = 3.0
 HERE, THERE = (1, 2, 3), (4, 5, 6)
@@ -292,12 +292,7 @@ def test_x4_formation_with_a_moved_leader_id_flies_two_processes():
                     lost.add(m.get_srcSystem())
         finally:
             gcs.close()
-            leader.send_signal(signal.SIGINT)
-            try:
-                out, _ = leader.communicate(timeout=10)
-            except subprocess.TimeoutExpired:
-                leader.kill()
-                out, _ = leader.communicate(timeout=10)
+            out = interrupt(leader)
     print(out)
     assert "x4 formation: leader sysid 200" in out, out
     for s in ALL:

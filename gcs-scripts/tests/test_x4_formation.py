@@ -4,7 +4,6 @@ of another process. `x4 sitl --vehicles 3` runs with no scenario (its own leader
 heartbeats, arms and takes them off, and the followers take their slots 3 m apart."""
 
 import pathlib
-import signal
 import socket
 import subprocess
 import sys
@@ -13,7 +12,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from pymavlink import mavutil  # noqa: E402
 from formation_telemetry import wait_for_slots  # noqa: E402
-from x4sitl import binary, sitl  # noqa: E402
+from x4sitl import binary, interrupt, sitl  # noqa: E402
 
 
 def _free_udp_port():
@@ -36,12 +35,7 @@ def test_x4_formation_flies_the_vehicles_of_another_process():
             worst = wait_for_slots(gcs, [1, 2, 3], 3.0, 45.0)
         finally:
             gcs.close()
-            leader.send_signal(signal.SIGINT)
-            try:
-                out, _ = leader.communicate(timeout=10)
-            except subprocess.TimeoutExpired:
-                leader.kill()
-                out, _ = leader.communicate(timeout=10)
+            out = interrupt(leader)
     print(out)
     assert "is system 1" in out and "is system 3" in out, out
     tail = worst[-20:]
