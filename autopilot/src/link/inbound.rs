@@ -11,7 +11,7 @@ use super::frames::command_header;
 use super::mav_cmd::{LinkCommand, translate_command};
 use super::outbound::AUTOPILOT_COMPONENT;
 use super::setpoints::{SenderClock, global_setpoint, local_setpoint};
-use crate::vehicle::{MissionItem, ParamQuery, TangentPlane, Telemetry, VehicleCommand};
+use crate::vehicle::{MissionItem, ParamQuery, Sticks, TangentPlane, Telemetry, VehicleCommand};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
 use mavlink::{MavlinkReader, Message};
@@ -34,9 +34,9 @@ pub enum Decoded {
     Malformed(String),
 }
 
-/// Ids of the messages the vehicle acts on (setpoints, parameters, mission transfer): a parse
+/// Ids of the messages the vehicle acts on (setpoints, sticks, parameters, mission transfer): a parse
 /// failure of one of these is reported, of anything else only skipped.
-const ACTED_ON: [u32; 14] = [84, 86, 23, 20, 21, 39, 40, 41, 43, 44, 45, 47, 51, 73];
+const ACTED_ON: [u32; 15] = [84, 86, 23, 20, 21, 39, 40, 41, 43, 44, 45, 47, 51, 69, 73];
 
 /// One frame of a datagram from a sender other than ourselves.
 #[derive(Debug, Clone, PartialEq)]
@@ -215,6 +215,12 @@ pub fn translate(
         },
         M::SET_POSITION_TARGET_GLOBAL_INT(s) => match global_setpoint(s, t, plane, clock) {
             Ok(sp) => Inbound::Vehicle(VehicleCommand::Setpoint(sp), ReplyKind::Silent),
+            Err(why) => Inbound::Notice(why),
+        },
+        // PX4 takes sticks addressed to it or to everyone
+        M::MANUAL_CONTROL(m) if m.target != 0 && m.target != t.system_id => Inbound::Ignore,
+        M::MANUAL_CONTROL(m) => match Sticks::from_mavlink(m.x, m.y, m.z, m.r) {
+            Ok(s) => Inbound::Vehicle(VehicleCommand::ManualControl(s), ReplyKind::Silent),
             Err(why) => Inbound::Notice(why),
         },
         M::SET_ATTITUDE_TARGET(_) => Inbound::Notice(

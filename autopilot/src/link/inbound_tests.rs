@@ -441,3 +441,36 @@ fn only_a_sender_on_the_vehicles_clock_stamps_its_setpoints() {
     // anyone else's time_boot_ms is its own uptime: the setpoint counts from its arrival
     assert_eq!(stamp_of(SenderClock::Own), None);
 }
+
+fn manual(target: u8, x: i16, z: i16) -> MavMessage {
+    MavMessage::MANUAL_CONTROL(mav::MANUAL_CONTROL_DATA {
+        target,
+        x,
+        z,
+        ..Default::default()
+    })
+}
+
+#[test]
+fn manual_control_is_sticks_for_this_vehicle_and_out_of_range_axes_are_named() {
+    let plane = TangentPlane::default();
+    let t = tel();
+    let Inbound::Vehicle(VehicleCommand::ManualControl(s), ReplyKind::Silent) =
+        translate(&manual(1, 500, 500), SenderClock::Own, &t, &plane)
+    else {
+        panic!("MANUAL_CONTROL not taken");
+    };
+    assert_eq!((s.pitch, s.throttle), (0.5, 0.0));
+    assert!(matches!(
+        translate(&manual(0, 0, 0), SenderClock::Own, &t, &plane),
+        Inbound::Vehicle(VehicleCommand::ManualControl(_), _)
+    ));
+    assert_eq!(
+        translate(&manual(2, 0, 500), SenderClock::Own, &t, &plane),
+        Inbound::Ignore
+    );
+    assert_eq!(
+        translate(&manual(1, 2000, 500), SenderClock::Own, &t, &plane),
+        Inbound::Notice("MANUAL_CONTROL rejected: x 2000 outside -1000..1000".into())
+    );
+}

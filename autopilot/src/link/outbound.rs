@@ -26,8 +26,10 @@ pub fn heartbeat(t: &Telemetry) -> MavMessage {
     if t.armed {
         base |= mav::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
     }
-    base |= mav::MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED
-        | mav::MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED;
+    base |= mav::MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
+    if t.mode.is_guided() {
+        base |= mav::MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED;
+    }
     if t.mode.is_auto() {
         base |= mav::MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
     }

@@ -3,6 +3,7 @@
 
 use super::failsafe::PeerKind;
 use super::geo::Geodetic;
+use super::manual::Sticks;
 use super::mission::MissionItem;
 use super::mode::FlightMode;
 use super::params::ParamEntry;
@@ -118,6 +119,8 @@ pub enum VehicleCommand {
     },
     /// An offboard setpoint.
     Setpoint(OffboardSetpoint),
+    /// The sticks of a MANUAL_CONTROL (joystick, gamepad, a ground station's virtual sticks).
+    ManualControl(Sticks),
     /// Read parameters.
     ReadParams(ParamQuery),
     /// Set a parameter from PARAM_SET's raw field, decoded by the parameter's own kind.

@@ -6,6 +6,10 @@
 //! - Ground station (a MAV_TYPE_GCS heartbeat) silent for COM_DL_LOSS_T: the NAV_DLL_ACT
 //!   action, armed in the air only, and only once a ground station has been heard at all
 //!   (a vehicle nobody ever connected to does not fail safe, as in PX4).
+//! - Sticks (MANUAL_CONTROL) silent for COM_RC_LOSS_T: the NAV_RCL_ACT action (Return by
+//!   default, as PX4), in the air only, unless COM_RCL_EXCEPT excepts the mode, and only if
+//!   sticks were there when the vehicle armed or came since (PX4's rule: a vehicle flown
+//!   without a joystick never loses one).
 //! - Onboard controller (MAV_TYPE_ONBOARD_CONTROLLER) silent for COM_OBC_LOSS_T: reported.
 //!   Its setpoints are what matters, and their loss (COM_OF_LOSS_T) already ends Offboard.
 //! - Formation leader (system 250) silent for FMN_LDR_LOSS_T while the vehicle followed it
@@ -118,6 +122,9 @@ impl Vehicle {
             self.links.gcs_lost = true;
             self.data_link_lost(now);
         }
+        if self.manual.newly_lost(now, s.rc_loss) {
+            self.manual_control_lost(now);
+        }
         if let Some(t) = self.links.companion
             && !self.links.companion_lost
             && age(now, t) > s.companion_loss
@@ -156,26 +163,55 @@ impl Vehicle {
 
     fn data_link_lost(&mut self, now: TimeUs) {
         let s = self.settings;
+        let lost = format!(
+            "Ground station link lost for {:.1} s (COM_DL_LOSS_T)",
+            s.dl_loss
+        );
         let action = LinkLossAction::from_param(s.dll_action);
-        let (what, mode, level) = match action {
-            LinkLossAction::Disabled => ("NAV_DLL_ACT 0: no action", None, 0),
-            LinkLossAction::Hold => ("holding position", Some(FlightMode::Hold), 1),
-            LinkLossAction::Return => ("returning to launch", Some(FlightMode::Rtl), 2),
-            LinkLossAction::Land => ("landing", Some(FlightMode::Land), 3),
+        self.link_loss_action(&lost, action, "NAV_DLL_ACT", false, now);
+    }
+
+    /// MANUAL_CONTROL silent for COM_RC_LOSS_T: NAV_RCL_ACT's action, unless COM_RCL_EXCEPT
+    /// excepts the mode (bit 0 Mission, bit 1 Hold, bit 2 Offboard).
+    fn manual_control_lost(&mut self, now: TimeUs) {
+        let s = self.settings;
+        let bit = match self.mode {
+            FlightMode::Mission => Some(0),
+            FlightMode::Hold => Some(1),
+            FlightMode::Offboard => Some(2),
+            _ => None,
         };
-        let acts = self.flying() && mode.is_some() && level > drastic(self.mode);
-        let what = if mode.is_some() && !acts {
-            "no action (not flying, or a stronger mode is on)"
+        let excepted = bit.is_some_and(|b| s.rcl_except & (1 << b) != 0);
+        let lost = format!("Manual control lost for {:.1} s (COM_RC_LOSS_T)", s.rc_loss);
+        let action = LinkLossAction::from_param(s.rcl_action);
+        self.link_loss_action(&lost, action, "NAV_RCL_ACT", excepted, now);
+    }
+
+    /// Says `lost` with what is done about it, and does `action` (set by parameter `param`)
+    /// if the vehicle flies, the mode is not `excepted` and no stronger mode is on.
+    fn link_loss_action(
+        &mut self,
+        lost: &str,
+        action: LinkLossAction,
+        param: &str,
+        excepted: bool,
+        now: TimeUs,
+    ) {
+        let (what, mode, level) = match action {
+            LinkLossAction::Disabled => (format!("{param} 0: no action"), None, 0),
+            LinkLossAction::Hold => ("holding position".into(), Some(FlightMode::Hold), 1),
+            LinkLossAction::Return => ("returning to launch".into(), Some(FlightMode::Rtl), 2),
+            LinkLossAction::Land => ("landing".into(), Some(FlightMode::Land), 3),
+        };
+        let acts = self.flying() && !excepted && mode.is_some() && level > drastic(self.mode);
+        let what = if excepted {
+            "no action in this mode (COM_RCL_EXCEPT)".into()
+        } else if mode.is_some() && !acts {
+            "no action (not flying, or a stronger mode is on)".into()
         } else {
             what
         };
-        self.say(
-            Severity::Warning,
-            format!(
-                "Ground station link lost for {:.1} s (COM_DL_LOSS_T): {what}",
-                s.dl_loss
-            ),
-        );
+        self.say(Severity::Warning, format!("{lost}: {what}"));
         if !acts {
             return;
         }

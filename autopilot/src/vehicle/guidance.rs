@@ -3,6 +3,7 @@
 
 use super::command::{Severity, VehicleEvent};
 use super::leg::Leg;
+use super::manual::ManualFlight;
 use super::mission::{
     DO_CHANGE_SPEED, NAV_LAND, NAV_LOITER_TIME, NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_TAKEOFF,
 };
@@ -17,13 +18,13 @@ use nalgebra::Vector3;
 /// since the descent's setpoint carries no acceleration feed-forward.
 const LAND_ACCEL: f64 = 0.5;
 /// The descent setpoint runs at most this far below the vehicle, m.
-const LAND_LEAD_MAX: f64 = 0.6;
+pub(super) const LAND_LEAD_MAX: f64 = 0.6;
 /// Touchdown: the setpoint is this far below, m, ...
-const TOUCHDOWN_LEAD: f64 = 0.3;
+pub(super) const TOUCHDOWN_LEAD: f64 = 0.3;
 /// ... while the vehicle sinks slower than this, m/s, ...
-const TOUCHDOWN_SINK: f64 = 0.1;
+pub(super) const TOUCHDOWN_SINK: f64 = 0.1;
 /// ... for this long, s.
-const TOUCHDOWN_TIME: f64 = 0.5;
+pub(super) const TOUCHDOWN_TIME: f64 = 0.5;
 /// A climb is complete within this of its altitude, m.
 const CLIMB_DONE: f64 = 0.15;
 
@@ -96,6 +97,8 @@ pub(super) enum Guide {
     Offboard,
     /// Circling (Orbit mode).
     Orbit(Orbit),
+    /// Flying the sticks (Position, Altitude).
+    Manual(ManualFlight),
 }
 
 impl Guide {
@@ -188,6 +191,22 @@ impl Vehicle {
                 self.guide = Guide::Orbit(orbit);
                 Some(sp)
             }
+            Guide::Manual(mut m) => {
+                let s = self.manual.flown(now, self.settings.rc_loss);
+                let f = self.frame;
+                let mut limits = self.settings.manual_limits(self.cfg.model.gravity);
+                // PX4's ground slowdown: near the ground a full-down stick sinks at the
+                // landing speeds (MPC_LAND_ALT1/_ALT2, MPC_LAND_SPEED)
+                let height = self.origins.home().z - f.position.z;
+                limits.descent = limits.descent.min(self.land_speed_at(height));
+                let sp = m.step(&s, &limits, f.position, f.velocity, self.cfg.dt);
+                if m.landed() {
+                    self.touchdown(now);
+                    return None;
+                }
+                self.guide = Guide::Manual(m);
+                Some(sp)
+            }
         }
     }
 
@@ -196,6 +215,9 @@ impl Vehicle {
         let here = self.frame.position;
         let yaw = self.yaw();
         let default_z = self.origins.home().z - self.settings.takeoff_alt;
+        if self.begin_manual_flight() {
+            return;
+        }
         match self.mode {
             FlightMode::Offboard => self.guide = Guide::Offboard,
             FlightMode::Mission => {

@@ -6,7 +6,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// PX4 main mode POSCTL (Orbit is its sub mode 1).
+/// PX4 main mode ALTCTL (Altitude).
+pub const PX4_MAIN_ALTCTL: u8 = 2;
+/// PX4 main mode POSCTL (plain Position is its sub mode 0, Orbit its sub mode 1).
 pub const PX4_MAIN_POSCTL: u8 = 3;
 /// PX4 main mode AUTO.
 pub const PX4_MAIN_AUTO: u8 = 4;
@@ -31,6 +33,12 @@ pub enum FlightMode {
     /// POSCTL.ORBIT: circle a centre (MAV_CMD_DO_ORBIT). pymavlink prints it by its main
     /// mode, POSCTL; MAVSDK reports it as Posctl.
     Orbit,
+    /// POSCTL: the sticks of MANUAL_CONTROL fly velocities (MPC_VEL_MANUAL, MPC_Z_VEL_MAX_*);
+    /// centred sticks hold position, altitude and heading.
+    Position,
+    /// ALTCTL: the sticks tilt the vehicle (MPC_MAN_TILT_MAX) and the throttle stick is the
+    /// climb rate; centred throttle holds the altitude, nothing holds the position.
+    Altitude,
 }
 
 impl FlightMode {
@@ -44,6 +52,8 @@ impl FlightMode {
             FlightMode::Mission => (PX4_MAIN_AUTO, 4),
             FlightMode::Offboard => (PX4_MAIN_OFFBOARD, 0),
             FlightMode::Orbit => (PX4_MAIN_POSCTL, 1),
+            FlightMode::Position => (PX4_MAIN_POSCTL, 0),
+            FlightMode::Altitude => (PX4_MAIN_ALTCTL, 0),
         }
     }
 
@@ -64,6 +74,8 @@ impl FlightMode {
             (PX4_MAIN_AUTO, 4) | (PX4_MAIN_AUTO, 0) => Some(FlightMode::Mission),
             (PX4_MAIN_OFFBOARD, _) => Some(FlightMode::Offboard),
             (PX4_MAIN_POSCTL, 1) => Some(FlightMode::Orbit),
+            (PX4_MAIN_POSCTL, 0) => Some(FlightMode::Position),
+            (PX4_MAIN_ALTCTL, _) => Some(FlightMode::Altitude),
             _ => None,
         }
     }
@@ -78,6 +90,8 @@ impl FlightMode {
             FlightMode::Mission => "MISSION",
             FlightMode::Offboard => "OFFBOARD",
             FlightMode::Orbit => "ORBIT",
+            FlightMode::Position => "POSCTL",
+            FlightMode::Altitude => "ALTCTL",
         }
     }
 
@@ -88,9 +102,21 @@ impl FlightMode {
     }
 
     /// Whether PX4's HEARTBEAT sets MANUAL_INPUT_ENABLED in this mode (the POSCTL family,
-    /// Orbit included: its sticks may adjust the circle).
+    /// Orbit included: its sticks may adjust the circle; and ALTCTL).
     pub fn takes_manual_input(self) -> bool {
-        self.px4().0 == PX4_MAIN_POSCTL
+        matches!(self.px4().0, PX4_MAIN_POSCTL | PX4_MAIN_ALTCTL)
+    }
+
+    /// Whether the sticks fly this mode (PX4's manual modes: Position, Altitude): it needs a
+    /// MANUAL_CONTROL stream to be entered or armed in, and its loss is a failsafe.
+    pub fn is_manual(self) -> bool {
+        matches!(self, FlightMode::Position | FlightMode::Altitude)
+    }
+
+    /// Whether PX4's HEARTBEAT sets GUIDED_ENABLED in this mode (every mode but Altitude,
+    /// which holds no position).
+    pub fn is_guided(self) -> bool {
+        self != FlightMode::Altitude
     }
 }
 
@@ -138,6 +164,9 @@ mod tests {
         assert_eq!(FlightMode::Offboard.custom_mode(), 393_216);
         // PX4 main mode POSCTL (3), sub mode ORBIT (1)
         assert_eq!(FlightMode::Orbit.custom_mode(), 16_973_824);
+        // PX4 main modes POSCTL (3) and ALTCTL (2), sub mode 0
+        assert_eq!(FlightMode::Position.custom_mode(), 196_608);
+        assert_eq!(FlightMode::Altitude.custom_mode(), 131_072);
         for m in [
             FlightMode::Hold,
             FlightMode::Takeoff,
@@ -146,6 +175,8 @@ mod tests {
             FlightMode::Mission,
             FlightMode::Offboard,
             FlightMode::Orbit,
+            FlightMode::Position,
+            FlightMode::Altitude,
         ] {
             let (a, b) = m.px4();
             assert_eq!(FlightMode::from_px4(a, b), Some(m));

@@ -8,6 +8,7 @@
 //! stops at 4 m/s² where PX4 allows 15; the README's table gives each figure and why.
 
 use super::leg::LegLimits;
+use super::manual::ManualLimits;
 use super::orbit::{OrbitSettings, OrbitYaw};
 use super::params::{ParamDef, Params};
 
@@ -78,6 +79,30 @@ pub struct Settings {
     pub fence_action: f64,
     /// MC_ORBIT_RAD_MAX and MC_ORBIT_YAW_MOD.
     pub orbit: OrbitSettings,
+    /// MPC_VEL_MANUAL: horizontal speed of a full stick in Position mode, m/s.
+    pub vel_manual: f64,
+    /// MPC_MAN_TILT_MAX: tilt of a full stick in Altitude mode, and the horizontal
+    /// acceleration limit g·tan of it in both stick modes, deg.
+    pub man_tilt_max: f64,
+    /// MPC_MAN_Y_MAX: heading rate of a full yaw stick, deg/s.
+    pub man_yaw_max: f64,
+    /// MPC_HOLD_DZ: stick deadzone around the centre.
+    pub hold_dz: f64,
+    /// MPC_XY_MAN_EXPO, MPC_Z_MAN_EXPO, MPC_YAW_EXPO: the sticks' cubic curves.
+    pub expo_xy: f64,
+    /// See `expo_xy`.
+    pub expo_z: f64,
+    /// See `expo_xy`.
+    pub expo_yaw: f64,
+    /// MPC_JERK_MAX: jerk of the stick modes' horizontal acceleration, m/s³.
+    pub jerk_max: f64,
+    /// COM_RC_LOSS_T: MANUAL_CONTROL silent this long is a manual-control loss, s.
+    pub rc_loss: f64,
+    /// NAV_RCL_ACT: what a manual-control loss does (NAV_DLL_ACT's numbers).
+    pub rcl_action: f64,
+    /// COM_RCL_EXCEPT: modes in which a manual-control loss does nothing (bit 0 Mission,
+    /// bit 1 Hold, bit 2 Offboard).
+    pub rcl_except: u32,
 }
 
 /// The vehicle's own parameter definitions with their defaults, for system id `sysid`.
@@ -109,8 +134,22 @@ pub fn own_params(sysid: u8) -> Vec<ParamDef> {
         ParamDef::real("COM_DISARM_LAND", 2.0, -1.0, 20.0),
         ParamDef::real("COM_DISARM_PRFLT", 10.0, 0.0, 60.0),
         ParamDef::int("SYS_FAILURE_EN", 0, 0, 1),
-        // read by MAVSDK and QGC at connection; kept at PX4's defaults, not acted upon
+        // manual-control loss (failsafe.rs): PX4's names and defaults; NAV_RCL_ACT stops at
+        // 3 (Land), the last action this vehicle flies; COM_RCL_EXCEPT's bits 0-2 are read
         ParamDef::int("COM_RCL_EXCEPT", 4, 0, 31),
+        ParamDef::real("COM_RC_LOSS_T", 0.5, 0.0, 35.0),
+        ParamDef::int("NAV_RCL_ACT", 2, 0, 3),
+        // stick modes (manual/): PX4's names, defaults and ranges, but for the tilt: PX4's
+        // 35 degrees is beyond the X-4's 24.5-degree tilt cone, 20 leaves its position loop
+        // room (g·tan 20° = 3.6 m/s²)
+        ParamDef::real("MPC_VEL_MANUAL", 10.0, 3.0, 20.0),
+        ParamDef::real("MPC_MAN_TILT_MAX", 20.0, 1.0, 24.0),
+        ParamDef::real("MPC_MAN_Y_MAX", 150.0, 0.0, 400.0),
+        ParamDef::real("MPC_HOLD_DZ", 0.1, 0.0, 1.0),
+        ParamDef::real("MPC_XY_MAN_EXPO", 0.6, 0.0, 1.0),
+        ParamDef::real("MPC_Z_MAN_EXPO", 0.6, 0.0, 1.0),
+        ParamDef::real("MPC_YAW_EXPO", 0.6, 0.0, 1.0),
+        ParamDef::real("MPC_JERK_MAX", 8.0, 0.5, 500.0),
         // link-loss failsafes (failsafe.rs): PX4's names, defaults and ranges; NAV_DLL_ACT
         // stops at 3 (Land), the last action this vehicle flies
         ParamDef::real("COM_DL_LOSS_T", 10.0, 5.0, 300.0),
@@ -149,6 +188,26 @@ impl Settings {
         LegLimits {
             speed_up: self.takeoff_speed,
             ..self.leg_limits(self.cruise)
+        }
+    }
+
+    /// The stick modes' limits (`gravity` in m/s²).
+    pub(super) fn manual_limits(&self, gravity: f64) -> ManualLimits {
+        ManualLimits {
+            vel_manual: self.vel_manual,
+            acc_hor: self.acc_hor,
+            jerk_max: self.jerk_max,
+            tilt_max: self.man_tilt_max.to_radians(),
+            climb: self.climb,
+            descent: self.descent,
+            acc_up: self.acc_up,
+            acc_down: self.acc_down,
+            yaw_rate_max: self.man_yaw_max.to_radians(),
+            deadzone: self.hold_dz,
+            expo_xy: self.expo_xy,
+            expo_z: self.expo_z,
+            expo_yaw: self.expo_yaw,
+            gravity,
         }
     }
 
@@ -193,6 +252,17 @@ impl Settings {
                 yaw: OrbitYaw::from_mav(v("MC_ORBIT_YAW_MOD", 0.0))
                     .unwrap_or(OrbitYaw::FrontToCenter),
             },
+            vel_manual: v("MPC_VEL_MANUAL", 10.0),
+            man_tilt_max: v("MPC_MAN_TILT_MAX", 20.0),
+            man_yaw_max: v("MPC_MAN_Y_MAX", 150.0),
+            hold_dz: v("MPC_HOLD_DZ", 0.1),
+            expo_xy: v("MPC_XY_MAN_EXPO", 0.6),
+            expo_z: v("MPC_Z_MAN_EXPO", 0.6),
+            expo_yaw: v("MPC_YAW_EXPO", 0.6),
+            jerk_max: v("MPC_JERK_MAX", 8.0),
+            rc_loss: v("COM_RC_LOSS_T", 0.5),
+            rcl_action: v("NAV_RCL_ACT", 2.0),
+            rcl_except: v("COM_RCL_EXCEPT", 4.0).clamp(0.0, 31.0) as u32,
         }
     }
 }

@@ -8,6 +8,7 @@ use super::command::{HostRequest, Severity, VehicleEvent};
 use super::failsafe::LinkWatch;
 use super::geo::TangentPlane;
 use super::guidance::Guide;
+use super::manual::ManualInput;
 use super::mission::Mission;
 use super::mode::{FlightMode, LandedState};
 use super::offboard::OffboardState;
@@ -74,6 +75,8 @@ pub struct Vehicle {
     pub(super) speed_override: Option<f64>,
     /// The offboard setpoint stream.
     pub(super) offboard: OffboardState,
+    /// The sticks (MANUAL_CONTROL).
+    pub(super) manual: ManualInput,
     /// When each kind of peer was last heard (the link-loss failsafes).
     pub(super) links: LinkWatch,
     /// The setpoint flown last step (where a new mode starts from, and telemetry's target).
@@ -108,6 +111,7 @@ impl Vehicle {
             mission: Mission::default(),
             speed_override: None,
             offboard: OffboardState::default(),
+            manual: ManualInput::default(),
             links: LinkWatch::default(),
             last_setpoint: None,
             frame,
@@ -251,6 +255,7 @@ impl Vehicle {
     /// Arms: motors idle, the pre-take-off disarm timer runs.
     pub(super) fn arm(&mut self, now: TimeUs) {
         self.power.arm(now);
+        self.manual.arming(now, self.settings.rc_loss);
         self.alarms.clear_crash();
         // every arming here comes from a command (no RC, no auto-arm): PX4's own words
         self.say(Severity::Info, "Armed by external command");
@@ -262,7 +267,8 @@ impl Vehicle {
         self.last_setpoint = None;
         self.guide = Guide::Ground;
         self.alarms.clear_failsafe();
-        if self.mode != FlightMode::Mission {
+        // PX4 stays in the mission, and in the stick modes, after a disarm
+        if !(self.mode == FlightMode::Mission || self.mode.is_manual()) {
             self.mode = FlightMode::Hold;
         }
         self.say(Severity::Info, format!("Disarmed: {why}"));
@@ -302,6 +308,7 @@ impl Vehicle {
             );
             self.enter_hold(now, None);
         }
+        self.stick_takeoff(now);
         self.check_links(now);
         self.check_fence(now);
     }

@@ -35,6 +35,9 @@ impl Vehicle {
                 "Arming denied: offboard mode without a setpoint stream".into(),
             );
         }
+        if !force && let Some(why) = self.stick_arming_check(now) {
+            return Response::Denied(why);
+        }
         self.arm(now);
         let takes_off = match self.mode {
             FlightMode::Takeoff => {

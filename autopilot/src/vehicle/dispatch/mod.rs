@@ -3,10 +3,11 @@
 //!
 //! [`Vehicle::command`] routes each [`VehicleCommand`] to the file of its family: arming,
 //! the mode switches and take-off, navigation (reposition, speed, home), the mission, the
-//! offboard setpoint stream, parameters, and failure injection.
+//! offboard setpoint stream, the sticks, parameters, and failure injection.
 
 mod arming;
 mod failure;
+mod manual;
 mod mission;
 mod modes;
 mod navigation;
@@ -66,6 +67,7 @@ impl Vehicle {
             C::ClearMission => self.clear_mission(now),
             C::SetMissionCurrent(seq) => self.set_mission_current(seq, now),
             C::Setpoint(sp) => self.offboard_setpoint(sp, now),
+            C::ManualControl(s) => self.manual_control(s, now),
             C::ReadParams(q) => self.read_params(q),
             C::SetParam {
                 name,

@@ -1,0 +1,14 @@
+//! Manual flight from MANUAL_CONTROL, as QGroundControl's virtual joystick or a gamepad sends
+//! it: the sticks as PX4 reads them, their shaping by PX4's parameters, the stream's
+//! freshness (its loss is a failsafe), and the setpoints PX4's Position and Altitude modes
+//! make of them.
+
+mod flight;
+mod input;
+mod shaping;
+mod sticks;
+
+pub(super) use flight::{ManualFlight, ManualLimits, StickMode};
+pub(super) use input::ManualInput;
+pub use shaping::{deadzone, expo, expo_deadzone};
+pub use sticks::Sticks;
