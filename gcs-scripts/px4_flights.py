@@ -388,19 +388,24 @@ async def orbit(url: str, grpc_port: int, out: str) -> dict:
     return r
 
 
-async def main(kind: str, url: str, out: str, grpc_port: int):
+async def main(flights: dict, kind: str, url: str, out: str, grpc_port: int):
     started = time.monotonic()
-    flights = {"takeoff-goto": takeoff_goto, "mission": mission, "orbit": orbit}
     r = await flights[kind](url, grpc_port, out)
     r["wall_s"] = time.monotonic() - started
     save(out, r)
 
 
-if __name__ == "__main__":
+def run(flights: dict):
+    """Flies `flights[argv[1]]` on `argv[2]`, its result to `argv[3]`, its mavsdk_server on
+    gRPC port `argv[4]` (MAVSDK's 50051 if missing), then leaves at once."""
     kind, url, out = sys.argv[1:4]
     port = int(sys.argv[4]) if len(sys.argv) > 4 else 50051
-    asyncio.run(main(kind, url, out, port))
+    asyncio.run(main(flights, kind, url, out, port))
     # mavsdk_server and the gRPC channel can keep the interpreter alive: leave at once
     sys.stdout.flush()
     import os
     os._exit(0)
+
+
+if __name__ == "__main__":
+    run({"takeoff-goto": takeoff_goto, "mission": mission, "orbit": orbit})

@@ -8,10 +8,10 @@ failsafe_tests.rs and geofence_tests.rs."""
 import math
 import pathlib
 import sys
-import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
+from pymavlink_gcs import Gcs  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 from pymavlink import mavutil  # noqa: E402
 
@@ -25,48 +25,6 @@ SPEED = 5
 def swarm():
     with sitl(vehicles=1, speed=SPEED) as s:
         yield s
-
-
-class Gcs:
-    """A ground station that heartbeats at 2 Hz of wall time while `beating`."""
-
-    def __init__(self, url):
-        self.c = mavutil.mavlink_connection(url, source_system=255, source_component=190)
-        self.c.target_system, self.c.target_component = 1, 1
-        self.beating = True
-        self.last_beat = 0.0
-        self.texts = []
-        self.chunks = {}
-
-    def recv(self, kind, timeout=5.0, cond=lambda m: True):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if self.beating and time.monotonic() - self.last_beat > 0.5:
-                self.c.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
-                self.last_beat = time.monotonic()
-            m = self.c.recv_match(blocking=True, timeout=0.1)
-            if m is None or m.get_srcSystem() != 1:
-                continue
-            if m.get_type() == "STATUSTEXT":
-                # MAVLink 2 chunking: texts over 50 characters come in pieces sharing an id
-                part = self.chunks.pop(m.id, "") + m.text
-                if m.id != 0 and len(m.text) == 50:
-                    self.chunks[m.id] = part
-                    continue
-                self.texts.append(part)
-                m.full = part
-            if m.get_type() == kind and cond(m):
-                return m
-        return None
-
-    def text(self, part, timeout=5.0):
-        m = self.recv("STATUSTEXT", timeout, cond=lambda m: part in m.full)
-        return m.full if m is not None else None
-
-    def set_param(self, name, value, kind):
-        self.c.mav.param_set_send(1, 1, name.encode(), value, kind)
-        got = self.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
-        assert got is not None, name
 
 
 def test_geofence_refusal_then_ground_station_loss_returns_to_launch(swarm):

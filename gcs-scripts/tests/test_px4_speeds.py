@@ -5,17 +5,14 @@ asyncio) user sees them on `x4 sitl`: a take-off to 10 m climbs at MPC_TKO_SPEED
 stored with a STATUSTEXT warning, not refused); `do_orbit` of 10 m at 2 m/s flies its circle
 in PX4's Orbit mode.
 
-Each flight is `px4_flights.py` in a process group of its own, killed with that
-group (and its mavsdk_server) if it overruns, its result read from a JSON file. Times are
+Each flight is `px4_flights.py` run by `flight_runner.fly`: in a process group of its own,
+killed with that group (and its mavsdk_server) if it overruns, its result read from a JSON file. Times are
 the vehicle's, so the swarm runs at `--speed 4`.
 """
 
-import json
 import math
 import os
 import pathlib
-import signal
-import subprocess
 import sys
 
 import pytest
@@ -23,6 +20,7 @@ import pytest
 HERE = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(HERE))
 
+from flight_runner import fly  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 
 SPEED = 4
@@ -31,30 +29,8 @@ GRPC_BASE = 51000
 
 
 def _fly(kind: str, url: str, tmp_path: pathlib.Path, timeout: float) -> dict:
-    out = tmp_path / f"{kind}.json"
-    log = tmp_path / f"{kind}.log"
     grpc = GRPC_BASE + (os.getpid() % 300) * 3 + ["takeoff-goto", "mission", "orbit"].index(kind)
-    with open(log, "w") as f:
-        p = subprocess.Popen([sys.executable, str(HERE / "px4_flights.py"), kind, url, str(out), str(grpc)],
-                             stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            p.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            pass
-        finally:
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait(timeout=10)
-            else:
-                # mavsdk_server may outlive the script in its group
-                try:
-                    os.killpg(p.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-    r = json.loads(out.read_text()) if out.exists() else {}
-    print(kind, json.dumps(r, indent=1))
-    print(log.read_text()[-3000:])
-    return r
+    return fly("px4_flights.py", kind, url, tmp_path, timeout, grpc)
 
 
 def test_takeoff_to_10_m_and_a_goto_sent_1_s_later_fly_at_px4s_speeds(tmp_path):
