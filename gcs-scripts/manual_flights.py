@@ -61,6 +61,8 @@ async def sticks_flight(url: str, grpc_port: int, out: str) -> dict:
     await drone.action.set_takeoff_altitude(10.0)
     await drone.action.arm()
     await drone.action.takeoff()
+    # HOLD is also the mode on the ground: wait for the altitude first
+    await w.until("10 m", 30.0, lambda: w.pos.relative_altitude_m > 9.5)
     await w.until("Hold after the take-off", 30.0, lambda: w.mode == "HOLD")
     await w.sleep(1.0)
     await drone.manual_control.start_position_control()
