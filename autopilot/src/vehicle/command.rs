@@ -140,6 +140,18 @@ pub enum VehicleCommand {
     ClearMission,
     /// Set the current mission item.
     SetMissionCurrent(u16),
+    /// Replace the geofence (MAV_MISSION_TYPE_FENCE items).
+    UploadFence(Vec<MissionItem>),
+    /// Read the geofence back.
+    ReadFence,
+    /// Remove the geofence.
+    ClearFence,
+    /// Replace the rally points (MAV_MISSION_TYPE_RALLY items).
+    UploadRally(Vec<MissionItem>),
+    /// Read the rally points back.
+    ReadRally,
+    /// Remove the rally points.
+    ClearRally,
     /// A peer's HEARTBEAT: keeps its link alive for the link-loss failsafes. The link sends
     /// at most a few a second per kind, so a heartbeat flood cannot crowd out commands.
     Heartbeat(PeerKind),

@@ -9,6 +9,7 @@ use super::mission::{
 };
 use super::mode::{FlightMode, LandedState};
 use super::orbit::Orbit;
+use super::rally::{self, Destination};
 use super::state::Vehicle;
 use crate::control::Setpoint;
 use crate::hal::TimeUs;
@@ -81,11 +82,12 @@ pub(super) enum Guide {
     Go(Leg),
     /// Landing.
     Descend(Descent),
-    /// RTL: up to the return altitude.
-    RtlClimb(Leg),
-    /// RTL: back above home.
-    RtlReturn(Leg),
-    /// RTL: down to RTL_DESCEND_ALT above home before landing.
+    /// RTL: up to the return altitude above its destination (home or a rally point, world
+    /// NED).
+    RtlClimb(Leg, Vector3<f64>),
+    /// RTL: back above the destination.
+    RtlReturn(Leg, Vector3<f64>),
+    /// RTL: down to RTL_DESCEND_ALT above the destination before landing.
     RtlDescend(Leg),
     /// A mission item's leg; `arrived` once within the acceptance radius.
     MissionLeg {
@@ -150,20 +152,20 @@ impl Vehicle {
             }
             Guide::Go(leg) => Some(leg.sample(now)),
             Guide::Descend(d) => self.descend(d, now),
-            Guide::RtlClimb(leg) => {
+            Guide::RtlClimb(leg, dest) => {
                 if leg.done(now) {
-                    let home =
-                        Vector3::new(self.origins.home().x, self.origins.home().y, leg.end().z);
+                    let over = Vector3::new(dest.x, dest.y, leg.end().z);
                     let limits = self.settings.leg_limits(self.cruise());
-                    let back = Leg::new(leg.end(), home, now, &limits, leg.yaw);
-                    self.guide = Guide::RtlReturn(back);
+                    let back = Leg::new(leg.end(), over, now, &limits, leg.yaw);
+                    self.guide = Guide::RtlReturn(back, dest);
                 }
                 Some(leg.sample(now))
             }
-            Guide::RtlReturn(leg) => {
+            Guide::RtlReturn(leg, dest) => {
                 if leg.done(now) {
-                    // PX4: over home, down to RTL_DESCEND_ALT first (never up), then land
-                    let low = self.origins.home().z - self.settings.rtl_descend_alt;
+                    // PX4: over the destination, down to RTL_DESCEND_ALT first (never up),
+                    // then land
+                    let low = dest.z - self.settings.rtl_descend_alt;
                     if leg.end().z < low - CLIMB_DONE {
                         let to = Vector3::new(leg.end().x, leg.end().y, low);
                         let limits = self.settings.leg_limits(self.cruise());
@@ -280,10 +282,21 @@ impl Vehicle {
         });
     }
 
-    /// RTL from where the vehicle is: up (never down) to RTL_RETURN_ALT, home, land.
+    /// RTL from where the vehicle is: up (never down) to RTL_RETURN_ALT above the
+    /// destination RTL_TYPE picks (home or a rally point), over it, land.
     pub(super) fn start_rtl(&mut self, now: TimeUs) {
         let here = self.here();
-        let z = here.z.min(self.origins.home().z - self.settings.rtl_alt);
+        let home = self.origins.home();
+        let points = self.rally.points(&self.cfg.plane, &home);
+        let (to, dest) = rally::choose(self.settings.rtl_type, &here, &home, &points);
+        if let Destination::Rally(k) = to {
+            let d = (dest - here).xy().norm();
+            self.say(
+                Severity::Info,
+                format!("RTL: returning to rally point {k}, {d:.0} m away"),
+            );
+        }
+        let z = here.z.min(dest.z - self.settings.rtl_alt);
         let limits = self.settings.leg_limits(self.cruise());
         let up = Leg::new(
             here,
@@ -292,7 +305,7 @@ impl Vehicle {
             &limits,
             self.yaw(),
         );
-        self.guide = Guide::RtlClimb(up);
+        self.guide = Guide::RtlClimb(up, dest);
     }
 
     fn descend(&mut self, mut d: Descent, now: TimeUs) -> Option<Setpoint> {

@@ -362,6 +362,59 @@ fn rtl_climbs_to_rtl_return_alt_flies_home_descends_to_rtl_descend_alt_and_lands
     assert!(s.pos.norm() < 1e-6);
 }
 
+/// A rally point `north`, `east` m from home, on the ground (relative altitude 0).
+fn rally_point(s: &Sim, north: f64, east: f64) -> MissionItem {
+    let g = s.at(north, east, 0.0);
+    MissionItem {
+        frame: 3,
+        command: crate::vehicle::NAV_RALLY_POINT,
+        autocontinue: false,
+        params: [0.0; 4],
+        x: (g.lat_deg * 1e7).round() as i32,
+        y: (g.lon_deg * 1e7).round() as i32,
+        z: 0.0,
+    }
+}
+
+#[test]
+fn rtl_lands_on_the_rally_point_rtl_type_picks() {
+    for (rtl_type, from, lands) in [
+        // 0: the closest of home and the rally points
+        (0.0, (70.0, 10.0), (80.0, 0.0)),
+        (0.0, (-150.0, 0.0), (-200.0, 0.0)),
+        (0.0, (10.0, 5.0), (0.0, 0.0)),
+        // 1: a rally point even when home is closer
+        (1.0, (10.0, 5.0), (80.0, 0.0)),
+        // 2: home, rally points not considered
+        (2.0, (70.0, 10.0), (0.0, 0.0)),
+    ] {
+        let mut s = hovering(25.0);
+        s.set("RTL_TYPE", rtl_type);
+        let points = vec![rally_point(&s, 80.0, 0.0), rally_point(&s, -200.0, 0.0)];
+        s.ok(VehicleCommand::UploadRally(points.clone()));
+        assert_eq!(s.cmd(VehicleCommand::ReadRally), Response::Mission(points));
+        let target = s.at(from.0, from.1, 25.0);
+        s.ok(VehicleCommand::Reposition {
+            target,
+            speed: None,
+            yaw: None,
+        });
+        s.run(60.0, |_| ());
+        s.ok(VehicleCommand::ReturnToLaunch);
+        let mut top = 0.0_f64;
+        s.run(200.0, |s| top = top.max(s.height()));
+        let end = Vector3::new(lands.0, lands.1, 0.0);
+        assert!(
+            (s.pos - end).norm() < 0.05,
+            "RTL_TYPE {rtl_type} from {from:?}: landed at {}",
+            s.pos
+        );
+        assert!(!s.v.power.armed(), "disarmed after landing");
+        assert!((top - 60.0).abs() < 1e-6, "return altitude {top}");
+        assert_eq!(s.said("RTL: returning to rally point"), lands != (0.0, 0.0));
+    }
+}
+
 fn waypoint(g: Geodetic, up: f32) -> MissionItem {
     MissionItem {
         frame: 6,

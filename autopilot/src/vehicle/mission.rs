@@ -95,10 +95,23 @@ pub enum MissionError {
         what: &'static str,
     },
     /// More items than the vehicle stores (MAV_MISSION_NO_SPACE).
-    #[error("{count} items, at most {MAX_MISSION_ITEMS} fit")]
+    #[error("{count} items, at most {limit} fit")]
     TooMany {
         /// Items offered.
         count: usize,
+        /// Most the store holds.
+        limit: u16,
+    },
+    /// Items that are each valid but together describe nothing the vehicle can use: a fence
+    /// polygon with too few vertices or crossing edges (MAV_MISSION_ERROR, as PX4 answers a
+    /// polygon of fewer than three vertices), or vertices that disagree on their polygon's
+    /// vertex count (MAV_MISSION_INVALID_PARAM1).
+    #[error("{what}")]
+    Geometry {
+        /// What is wrong, naming the items.
+        what: String,
+        /// The MAV_MISSION_RESULT.
+        result: u8,
     },
     /// A coordinate or parameter is a number the vehicle cannot fly: off the globe, beyond the
     /// reach, a speed that is not positive (MAV_MISSION_INVALID_PARAM1..7 by field).
@@ -111,6 +124,21 @@ pub enum MissionError {
         /// The MAV_MISSION_RESULT naming the field.
         result: u8,
     },
+}
+
+impl MissionError {
+    /// The MAV_MISSION_RESULT a MISSION_ACK reports this refusal with.
+    pub fn result(&self) -> u8 {
+        match self {
+            MissionError::Unsupported { .. } => 3,
+            MissionError::UnsupportedFrame { .. } => 2,
+            MissionError::Invalid { .. } => 5,
+            MissionError::OutOfRange { result, .. } | MissionError::Geometry { result, .. } => {
+                *result
+            }
+            MissionError::TooMany { .. } => 4,
+        }
+    }
 }
 
 /// Most items a mission may hold: PX4's order of magnitude, and a bound on what one upload
@@ -156,11 +184,8 @@ impl MissionItem {
             if local && (x * 1e-4).hypot(y * 1e-4) > MAX_ITEM_REACH {
                 return out("x, y (local position)", 9);
             }
-            if !local && x.abs() > 90e7 {
-                return out("x (latitude)", 9);
-            }
-            if !local && y.abs() > 180e7 {
-                return out("y (longitude)", 10);
+            if !local {
+                self.check_lat_lon(seq)?;
             }
             if f64::from(self.z).abs() > MAX_ITEM_REACH {
                 return out("z (altitude)", 11);
@@ -180,6 +205,40 @@ impl MissionItem {
             }
         }
         Ok(())
+    }
+
+    /// Checks that a global item's latitude and longitude are on the globe.
+    fn check_lat_lon(&self, seq: u16) -> Result<(), MissionError> {
+        let out = |what, result| Err(MissionError::OutOfRange { seq, what, result });
+        if f64::from(self.x).abs() > 90e7 {
+            return out("x (latitude)", 9);
+        }
+        if f64::from(self.y).abs() > 180e7 {
+            return out("y (longitude)", 10);
+        }
+        Ok(())
+    }
+
+    /// Checks a geofence vertex, circle centre or rally point, which PX4 reads only in the
+    /// global frames (0, 3, 5, 6): a frame, a latitude and a longitude it can place.
+    pub fn check_global(&self, seq: u16) -> Result<(), MissionError> {
+        if !matches!(self.frame, 0 | 3 | 5 | 6) {
+            return Err(MissionError::UnsupportedFrame {
+                seq,
+                frame: self.frame,
+            });
+        }
+        self.check_lat_lon(seq)
+    }
+
+    /// The horizontal world point (north, east, m) of a global item's latitude and longitude.
+    pub fn horizontal(&self, plane: &TangentPlane) -> nalgebra::Vector2<f64> {
+        let p = plane.to_ned(&Geodetic {
+            lat_deg: f64::from(self.x) * 1e-7,
+            lon_deg: f64::from(self.y) * 1e-7,
+            alt_m: plane.origin().alt_m,
+        });
+        p.xy()
     }
 
     /// The world point (NED, m) the item flies to, given the geodetic plane, the vehicle's
@@ -229,7 +288,10 @@ impl Mission {
     /// Replaces the mission with `items` if every item can be flown.
     pub fn upload(&mut self, items: Vec<MissionItem>) -> Result<(), MissionError> {
         if items.len() > usize::from(MAX_MISSION_ITEMS) {
-            return Err(MissionError::TooMany { count: items.len() });
+            return Err(MissionError::TooMany {
+                count: items.len(),
+                limit: MAX_MISSION_ITEMS,
+            });
         }
         for (seq, it) in items.iter().enumerate() {
             it.check(seq as u16)?;

@@ -31,6 +31,7 @@ mod orbit;
 mod origins;
 mod params;
 mod power;
+mod rally;
 mod settings;
 mod state;
 mod telemetry;
@@ -42,7 +43,11 @@ pub use command::{
 };
 pub use failsafe::{LinkLossAction, PeerKind};
 pub use geo::{Geodetic, TangentPlane};
-pub use geofence::FenceAction;
+pub use geofence::{
+    FENCE_CIRCLE_EXCLUSION, FENCE_CIRCLE_INCLUSION, FENCE_POLYGON_EXCLUSION,
+    FENCE_POLYGON_INCLUSION, FENCE_RETURN_POINT, FenceAction, GeoFence, MAX_FENCE_ITEMS,
+    PolygonFault, Shape, Zone,
+};
 pub use impact::Impact;
 pub use leg::{Leg, LegLimits};
 pub use manual::{Sticks, deadzone, expo, expo_deadzone};
@@ -54,6 +59,7 @@ pub use params::{
     MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32, ParamDef, ParamEntry, ParamError, ParamKind,
     ParamOwner, Params,
 };
+pub use rally::{Destination, MAX_RALLY_POINTS, NAV_RALLY_POINT, RallyPoints};
 pub use settings::Settings;
 pub use state::{Vehicle, VehicleConfig};
 pub use telemetry::{MissionProgress, Telemetry};

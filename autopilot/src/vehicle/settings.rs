@@ -19,6 +19,8 @@ pub struct Settings {
     pub takeoff_alt: f64,
     /// RTL_RETURN_ALT: altitude above home at which RTL flies back, m.
     pub rtl_alt: f64,
+    /// RTL_TYPE: where RTL goes (see [`super::rally::choose`]).
+    pub rtl_type: i64,
     /// RTL_DESCEND_ALT: altitude above home RTL descends to over home before it lands, m.
     pub rtl_descend_alt: f64,
     /// MPC_TKO_SPEED: climb speed of a take-off, m/s.
@@ -113,6 +115,8 @@ pub fn own_params(sysid: u8) -> Vec<ParamDef> {
         ParamDef::real("MIS_TAKEOFF_ALT", 2.5, 0.5, 80.0),
         ParamDef::real("RTL_RETURN_ALT", 60.0, 1.0, 150.0),
         ParamDef::real("RTL_DESCEND_ALT", 30.0, 2.0, 100.0),
+        // rally.rs: PX4 v1.15's four return types (0: closest of home and rally points)
+        ParamDef::int("RTL_TYPE", 0, 0, 3),
         ParamDef::real("MPC_TKO_SPEED", 1.5, 1.0, 5.0),
         ParamDef::real("MPC_XY_CRUISE", 5.0, 3.0, 20.0),
         ParamDef::real("MPC_XY_VEL_MAX", 12.0, 1.0, 20.0),
@@ -221,6 +225,7 @@ impl Settings {
             takeoff_alt: v("MIS_TAKEOFF_ALT", 2.5),
             rtl_alt: v("RTL_RETURN_ALT", 60.0),
             rtl_descend_alt: v("RTL_DESCEND_ALT", 30.0),
+            rtl_type: v("RTL_TYPE", 0.0) as i64,
             takeoff_speed: v("MPC_TKO_SPEED", 1.5),
             cruise: v("MPC_XY_CRUISE", 5.0),
             xy_vel_max: v("MPC_XY_VEL_MAX", 12.0),

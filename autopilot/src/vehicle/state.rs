@@ -7,6 +7,7 @@ use super::alarms::Alarms;
 use super::command::{HostRequest, Severity, VehicleEvent};
 use super::failsafe::LinkWatch;
 use super::geo::TangentPlane;
+use super::geofence::GeoFence;
 use super::guidance::Guide;
 use super::manual::ManualInput;
 use super::mission::Mission;
@@ -15,6 +16,7 @@ use super::offboard::OffboardState;
 use super::origins::Origins;
 use super::params::{ParamDef, Params};
 use super::power::{Motors, Power};
+use super::rally::RallyPoints;
 use super::settings::{Settings, own_params};
 use super::telemetry::{MissionProgress, Telemetry};
 use crate::control::{AirframeModel, ControllerKind, Setpoint, Tuning};
@@ -73,6 +75,9 @@ pub struct Vehicle {
     /// The stored mission, and a DO_CHANGE_SPEED in force for the automatic modes.
     pub(super) mission: Mission,
     pub(super) speed_override: Option<f64>,
+    /// The uploaded geofence and rally points.
+    pub(super) fence: GeoFence,
+    pub(super) rally: RallyPoints,
     /// The offboard setpoint stream.
     pub(super) offboard: OffboardState,
     /// The sticks (MANUAL_CONTROL).
@@ -110,6 +115,8 @@ impl Vehicle {
             guide: Guide::Ground,
             mission: Mission::default(),
             speed_override: None,
+            fence: GeoFence::default(),
+            rally: RallyPoints::default(),
             offboard: OffboardState::default(),
             manual: ManualInput::default(),
             links: LinkWatch::default(),

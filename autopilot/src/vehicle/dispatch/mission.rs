@@ -2,7 +2,7 @@
 
 use crate::hal::TimeUs;
 use crate::vehicle::command::{Response, Severity};
-use crate::vehicle::mission::{DO_CHANGE_SPEED, MissionError, MissionItem};
+use crate::vehicle::mission::{DO_CHANGE_SPEED, MissionItem};
 use crate::vehicle::mode::FlightMode;
 use crate::vehicle::state::Vehicle;
 
@@ -27,16 +27,17 @@ impl Vehicle {
                     Severity::Info,
                     format!("Mission of {} items stored", self.mission.len()),
                 );
+                // PX4's feasibility check: stored, but it will not start (see start_mission)
+                if let Some(why) = self.mission_outside_fence() {
+                    self.say(
+                        Severity::Warning,
+                        format!("Mission {why}: it will not start"),
+                    );
+                }
                 Response::Accepted
             }
             Err(e) => Response::MissionRejected {
-                result: match e {
-                    MissionError::Unsupported { .. } => 3,
-                    MissionError::UnsupportedFrame { .. } => 1,
-                    MissionError::Invalid { .. } => 5,
-                    MissionError::OutOfRange { result, .. } => result,
-                    MissionError::TooMany { .. } => 4,
-                },
+                result: e.result(),
                 reason: format!("Mission rejected: {e}"),
             },
         }

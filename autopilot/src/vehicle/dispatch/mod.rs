@@ -7,6 +7,7 @@
 
 mod arming;
 mod failure;
+mod fence;
 mod manual;
 mod mission;
 mod modes;
@@ -14,6 +15,7 @@ mod navigation;
 mod offboard;
 mod orbit;
 mod params;
+mod rally;
 
 pub use offboard::{MAX_CLIMB, MAX_SPEED};
 
@@ -66,6 +68,18 @@ impl Vehicle {
             C::ReadMission => Response::Mission(self.mission.items().to_vec()),
             C::ClearMission => self.clear_mission(now),
             C::SetMissionCurrent(seq) => self.set_mission_current(seq, now),
+            C::UploadFence(items) => self.upload_fence(items),
+            C::ReadFence => Response::Mission(self.fence.items().to_vec()),
+            C::ClearFence => {
+                self.fence.clear();
+                Response::Accepted
+            }
+            C::UploadRally(items) => self.upload_rally(items),
+            C::ReadRally => Response::Mission(self.rally.items().to_vec()),
+            C::ClearRally => {
+                self.rally.clear();
+                Response::Accepted
+            }
             C::Setpoint(sp) => self.offboard_setpoint(sp, now),
             C::ManualControl(s) => self.manual_control(s, now),
             C::ReadParams(q) => self.read_params(q),

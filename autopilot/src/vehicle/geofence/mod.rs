@@ -1,10 +1,24 @@
-//! PX4's simple geofence: a cylinder around home, GF_MAX_HOR_DIST wide (radius) and
-//! GF_MAX_VER_DIST high above home, each disabled by 0 as in PX4.
+//! PX4's geofence: the simple cylinder around home (GF_MAX_HOR_DIST wide as a radius,
+//! GF_MAX_VER_DIST high above home, each disabled by 0 as in PX4) and the uploaded fence
+//! (MAV_MISSION_TYPE_FENCE: inclusion and exclusion polygons and circles, see `store.rs`).
+//! A point is inside the fence when it is inside the cylinder, inside every inclusion zone
+//! and outside every exclusion zone, as PX4 checks it.
 //!
 //! Two halves: a target outside the fence is refused before it is flown (take-off height,
 //! reposition, an offboard position setpoint, a mission item at mission start), with the
-//! field and the limit named; and a vehicle that crosses it anyway (velocity setpoints, wind,
-//! a fence shrunk in flight) triggers GF_ACTION once per breach.
+//! field and the limit or the zone named; and a vehicle that crosses it anyway (velocity
+//! setpoints, wind, a fence shrunk in flight) triggers GF_ACTION once per breach.
+
+mod polygon;
+mod store;
+mod zone;
+
+pub use polygon::PolygonFault;
+pub use store::{
+    FENCE_CIRCLE_EXCLUSION, FENCE_CIRCLE_INCLUSION, FENCE_POLYGON_EXCLUSION,
+    FENCE_POLYGON_INCLUSION, FENCE_RETURN_POINT, GeoFence, MAX_FENCE_ITEMS,
+};
+pub use zone::{Shape, Zone};
 
 use super::command::Severity;
 use super::mode::FlightMode;
@@ -44,31 +58,26 @@ impl FenceAction {
 }
 
 impl Vehicle {
-    /// How far world-NED `p` lies beyond the fence, if it does: (what, value, limit, name).
-    fn beyond(&self, p: &Vector3<f64>) -> Option<(&'static str, f64, f64, &'static str)> {
+    /// Why world-NED `p` lies outside the fence (naming the parameter and its limit, or the
+    /// zone), if it does.
+    pub(super) fn outside_fence(&self, p: &Vector3<f64>) -> Option<String> {
         let s = &self.settings;
         let d = p - self.origins.home();
         let horizontal = d.xy().norm();
         let height = -d.z;
+        let beyond = |what: &str, v: f64, limit: f64, name: &str| {
+            format!("{v:.1} m {what}, beyond the geofence {name} {limit} m")
+        };
         if s.fence_horizontal > 0.0 && horizontal > s.fence_horizontal {
-            return Some((
-                "from home",
-                horizontal,
-                s.fence_horizontal,
-                "GF_MAX_HOR_DIST",
-            ));
+            let (v, l) = (horizontal, s.fence_horizontal);
+            return Some(beyond("from home", v, l, "GF_MAX_HOR_DIST"));
         }
         if s.fence_vertical > 0.0 && height > s.fence_vertical {
-            return Some(("above home", height, s.fence_vertical, "GF_MAX_VER_DIST"));
+            let (v, l) = (height, s.fence_vertical);
+            return Some(beyond("above home", v, l, "GF_MAX_VER_DIST"));
         }
-        None
-    }
-
-    /// Why world-NED `p` lies outside the fence (naming the parameter), if it does.
-    pub(super) fn outside_fence(&self, p: &Vector3<f64>) -> Option<String> {
-        self.beyond(p).map(|(what, v, limit, name)| {
-            format!("{v:.1} m {what}, beyond the geofence {name} {limit} m")
-        })
+        let xy = p.xy();
+        self.fence.zones().iter().find_map(|z| z.refuses(&xy))
     }
 
     /// The first stored mission item whose target lies outside the fence, named.
@@ -91,7 +100,7 @@ impl Vehicle {
 
     /// Acts on a breach once per excursion (back inside re-arms the check).
     pub(super) fn check_fence(&mut self, now: TimeUs) {
-        let outside = self.flying() && self.beyond(&self.frame.position).is_some();
+        let outside = self.flying() && self.outside_fence(&self.frame.position).is_some();
         if !self.alarms.fence_breach(outside) {
             return;
         }
@@ -133,5 +142,5 @@ impl Vehicle {
 }
 
 #[cfg(test)]
-#[path = "geofence_tests.rs"]
+#[path = "tests.rs"]
 mod tests;
