@@ -11,16 +11,23 @@
 //! (only a "stay here" reposition, a mission clear or a read may pass), and must still land,
 //! arm and take off on normal commands afterwards.
 //!
-//! The default budget (20,000 datagrams per phase) runs inside `cargo test`; run it long with
+//! The geofence and rally-point decoders get the same treatment: hostile MISSION_ITEM_INT
+//! frames of MAV_MISSION_TYPE_FENCE and _RALLY (fence commands with vertex counts that lie,
+//! radii of NaN, polygons of one vertex or crossing edges, frames and coordinates off the
+//! globe) are decoded by the link and uploaded whole: nothing panics, the hovering vehicle
+//! neither moves nor leaves Hold, and every refusal is a MISSION_ACK result with a reason.
+//!
+//! The default budget (20,000 datagrams per phase, 3,000 fence and rally uploads) runs inside
+//! `cargo test`; run it long with
 //! `X4_FUZZ_CASES=1000000 X4_FUZZ_SEED=7 cargo test -p x4-tests --test fuzz_receive -- --nocapture`.
 
 use autopilot::link::frames::raw_v2;
-use autopilot::link::host::{Outgoing, ReplyTo, Request, VehicleLink, bus};
+use autopilot::link::host::{HostBus, Outgoing, ReplyTo, Request, VehicleLink, bus};
 use autopilot::link::inbound::{Decoded, Inbound, addressed_to, decode_datagram, translate};
 use autopilot::link::rates::LinkKind;
 use autopilot::link::setpoints::SenderClock;
 use autopilot::vehicle::{
-    FlightMode, LandedState, Response, TangentPlane, Telemetry, VehicleCommand,
+    FlightMode, LandedState, MissionItem, Response, TangentPlane, Telemetry, VehicleCommand,
 };
 use mavlink::dialects::common::MavMessage;
 use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
@@ -341,19 +348,41 @@ fn cases() -> usize {
         .unwrap_or(20_000)
 }
 
-#[test]
-fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable() {
-    let seed = std::env::var("X4_FUZZ_SEED")
+/// X4_FUZZ_SEED, else `default`.
+fn seed(default: u64) -> u64 {
+    std::env::var("X4_FUZZ_SEED")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(0x5EED_0007_u64);
-    let plane = TangentPlane::default();
+        .unwrap_or(default)
+}
+
+/// Arms and takes off to MIS_TAKEOFF_ALT, as a ground station would.
+fn arm_and_take_off(link: &VehicleLink, plane: &TangentPlane, c: &mut Counts) {
+    receive(
+        &command_long(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        link,
+        plane,
+        c,
+    );
+    receive(&command_long(22, [f32::NAN; 7]), link, plane, c);
+}
+
+/// A one-vehicle SITL world on `plane` and its link bus.
+fn one_vehicle(plane: TangentPlane) -> (SitlWorld, Vec<VehicleLink>, HostBus) {
     let mut world = SitlWorld::new(&SitlOptions {
         vehicles: 1,
         plane,
         ..SitlOptions::default()
     });
-    let (links, mut host) = bus(&world.initial_telemetry());
+    let (links, host) = bus(&world.initial_telemetry());
+    (world, links, host)
+}
+
+#[test]
+fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable() {
+    let seed = seed(0x5EED_0007_u64);
+    let plane = TangentPlane::default();
+    let (mut world, links, mut host) = one_vehicle(plane);
     let link = &links[0];
     let mut outbox = link.outbox.subscribe();
     let mut c = Counts::default();
@@ -384,13 +413,7 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
 
     // take off and settle into a hover
     run(&mut world, &mut host, &mut c, 10);
-    receive(
-        &command_long(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-        link,
-        &plane,
-        &mut c,
-    );
-    receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
+    arm_and_take_off(link, &plane, &mut c);
     run(&mut world, &mut host, &mut c, 15_000);
     let hover = tel(link);
     assert_eq!(
@@ -485,15 +508,157 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
     run(&mut world, &mut host, &mut c, 16_000);
     let t = tel(link);
     assert_eq!((t.armed, t.landed), (false, LandedState::OnGround), "{t:?}");
-    receive(
-        &command_long(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-        link,
-        &plane,
-        &mut c,
-    );
-    receive(&command_long(22, [f32::NAN; 7]), link, &plane, &mut c);
+    arm_and_take_off(link, &plane, &mut c);
     run(&mut world, &mut host, &mut c, 12_000);
     let t = tel(link);
     let alt = t.home.z - t.position.z;
     assert!(t.armed && (alt - 2.5).abs() < 0.15, "altitude {alt}, {t:?}");
+}
+
+/// Fence and rally commands, and a few that do not belong in either list.
+const PLAN_COMMANDS: [u16; 9] = [5000, 5001, 5002, 5003, 5004, 5100, 16, 21, 65_535];
+
+/// A MISSION_ITEM_INT of `mission_type` (1 fence, 2 rally) near home at `plane`'s origin,
+/// every field possibly hostile; `vertices` gives a polygon's vertex count to repeat.
+fn hostile_plan_item(r: &mut Rng, seq: u16, mission_type: u8, vertices: f32) -> Vec<u8> {
+    let o = TangentPlane::default().origin();
+    let (lat, lon) = ((o.lat_deg * 1e7) as i32, (o.lon_deg * 1e7) as i32);
+    let mut p = [0u8; 38];
+    let param1 = match r.below(4) {
+        0 => BAD[r.below(BAD.len())],
+        1 => vertices,
+        2 => r.below(8) as f32,
+        _ => f32::from_bits(r.next() as u32),
+    };
+    p[0..4].copy_from_slice(&param1.to_le_bytes());
+    let near = |r: &mut Rng, c: i32| c + (r.below(20_000) as i32 - 10_000);
+    let wild = [i32::MAX, i32::MIN, 1_000_000_000, -1_900_000_000, 0];
+    for (at, c) in [(16, lat), (20, lon)] {
+        let v = if r.chance(80) {
+            near(r, c)
+        } else {
+            wild[r.below(wild.len())]
+        };
+        p[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    }
+    let z = if r.chance(70) {
+        r.below(50) as f32
+    } else {
+        BAD[r.below(BAD.len())]
+    };
+    p[24..28].copy_from_slice(&z.to_le_bytes());
+    p[28..30].copy_from_slice(&seq.to_le_bytes());
+    let command = if r.chance(85) {
+        PLAN_COMMANDS[r.below(PLAN_COMMANDS.len())]
+    } else {
+        r.next() as u16
+    };
+    p[30..32].copy_from_slice(&command.to_le_bytes());
+    p[32] = 1;
+    p[33] = 1;
+    p[34] = [0, 3, 5, 6, 1, 2, r.next() as u8][r.below(7)];
+    p[37] = mission_type;
+    raw_v2(255, 190, r.next() as u8, 73, crc_extra(73), &p)
+}
+
+#[test]
+fn hostile_fence_and_rally_uploads_are_refused_and_leave_a_hovering_vehicle_in_place() {
+    let seed = seed(0x5EED_0011_u64);
+    let uploads = cases() * 3 / 20;
+    let plane = TangentPlane::default();
+    let (mut world, links, mut host) = one_vehicle(plane);
+    let link = &links[0];
+    let mut outbox = link.outbox.subscribe();
+    let mut c = Counts::default();
+    // a few steps for the first sensor frames (home), then up
+    for _ in 0..10 {
+        world.step(&mut host);
+    }
+    arm_and_take_off(link, &plane, &mut c);
+    for _ in 0..15_000 {
+        world.step(&mut host);
+    }
+    let start = tel(link);
+    assert_eq!(
+        (start.landed, start.mode),
+        (LandedState::InAir, FlightMode::Hold)
+    );
+    // the take-off's own answers
+    while outbox.try_recv().is_ok() {}
+    let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let (mut accepted, mut refused, mut worst) = (0usize, 0usize, 0.0_f64);
+    let mut results = std::collections::BTreeMap::new();
+    for i in 0..uploads {
+        let mission_type = 1 + r.below(2) as u8;
+        let n = [0, 1, 2, 3, 4, 5, 8, 16, 64, 70][r.below(10)];
+        let vertices = [n as f32, 3.0, 4.0, 1.0][r.below(4)];
+        let mut items: Vec<MissionItem> = Vec::new();
+        for seq in 0..n {
+            let mut frame = hostile_plan_item(&mut r, seq, mission_type, vertices);
+            if r.chance(3) {
+                let at = r.below(frame.len());
+                frame[at] ^= 1 << r.below(8);
+            }
+            for f in decode_datagram(&frame, 1) {
+                let Decoded::Message(m) = f.decoded else {
+                    continue;
+                };
+                if let Inbound::MissionItem { item, .. } = translate(&m, &tel(link), &plane) {
+                    items.push(item);
+                }
+            }
+        }
+        let command = if mission_type == 1 {
+            VehicleCommand::UploadFence(items.clone())
+        } else {
+            VehicleCommand::UploadRally(items.clone())
+        };
+        let reply = ReplyTo {
+            link: LinkKind::Gcs,
+            peer: "127.0.0.1:14550".parse().expect("an address"),
+            system: 255,
+            component: 190,
+            kind: autopilot::link::inbound::ReplyKind::MissionAck(mission_type),
+        };
+        link.requests
+            .try_send(Request {
+                vehicle: 0,
+                command,
+                reply,
+            })
+            .expect("one request per step fits the queue");
+        for _ in 0..2 {
+            world.step(&mut host);
+        }
+        while let Ok(o) = outbox.try_recv() {
+            if let Outgoing::Reply(_, resp) = o.as_ref() {
+                match resp {
+                    Response::Accepted => accepted += 1,
+                    Response::MissionRejected { result, reason } => {
+                        assert!(!reason.is_empty() && *result != 0, "{resp:?}");
+                        refused += 1;
+                        *results.entry(*result).or_insert(0usize) += 1;
+                    }
+                    other => panic!("upload {i}: answered {other:?}"),
+                }
+            }
+        }
+        let t = tel(link);
+        worst = worst.max((t.position - start.position).norm());
+        assert_eq!(
+            t.mode,
+            FlightMode::Hold,
+            "upload {i}: left Hold after {items:?}"
+        );
+    }
+    assert!(worst < 0.2, "moved {worst:.3} m");
+    assert_eq!(accepted + refused, uploads, "every upload answered");
+    assert!(
+        refused > uploads / 2,
+        "most hostile uploads refused: {results:?}"
+    );
+    eprintln!(
+        "fuzz fence/rally: {uploads} uploads (seed {seed:#x}): {accepted} accepted, {refused} \
+         refused by MAV_MISSION_RESULT {results:?}; worst excursion {worst:.2e} m"
+    );
 }

@@ -66,15 +66,15 @@ impl Endpoint {
                 };
                 self.mission_ack(to, kind, result).await;
             }
-            ReplyKind::MissionList => {
+            ReplyKind::MissionList(kind) => {
                 if let Response::Mission(items) = resp {
                     let count = items.len() as u16;
-                    self.transfers.snapshot(to.peer, items.clone());
+                    self.transfers.snapshot(to.peer, kind, items.clone());
                     let m = MavMessage::MISSION_COUNT(mav::MISSION_COUNT_DATA {
                         count,
                         target_system: to.system,
                         target_component: to.component,
-                        mission_type: mav::MavMissionType::MAV_MISSION_TYPE_MISSION,
+                        mission_type: super::transfer::mission_type(kind),
                         opaque_id: 0,
                     });
                     self.send_to(&m, to.peer).await;
@@ -204,18 +204,26 @@ impl Endpoint {
                 self.send_to(&m, to.peer).await;
             }
             LinkCommand::MissionAck { mission_type } => {
-                self.mission_ack(&to, mission_type, 0).await
+                // MAV_MISSION_TYPE_ALL: PX4 clears all three lists, one ack for the lot
+                use crate::vehicle::VehicleCommand as C;
+                let silent = ReplyTo {
+                    kind: ReplyKind::Silent,
+                    ..to
+                };
+                self.request(C::ClearMission, silent).await;
+                self.request(C::ClearFence, silent).await;
+                let last = ReplyTo {
+                    kind: ReplyKind::MissionAck(mission_type),
+                    ..to
+                };
+                self.request(C::ClearRally, last).await;
             }
             LinkCommand::EmptyList { mission_type } => {
                 let m = MavMessage::MISSION_COUNT(mav::MISSION_COUNT_DATA {
                     count: 0,
                     target_system: to.system,
                     target_component: to.component,
-                    mission_type: if mission_type == 1 {
-                        mav::MavMissionType::MAV_MISSION_TYPE_FENCE
-                    } else {
-                        mav::MavMissionType::MAV_MISSION_TYPE_RALLY
-                    },
+                    mission_type: super::transfer::mission_type(mission_type),
                     opaque_id: 0,
                 });
                 self.send_to(&m, to.peer).await;

@@ -126,8 +126,8 @@ pub enum ReplyKind {
     ParamSet,
     /// MISSION_ACK of this mission type.
     MissionAck(u8),
-    /// MISSION_COUNT and a download snapshot.
-    MissionList,
+    /// MISSION_COUNT and a download snapshot of this mission type.
+    MissionList(u8),
     /// MISSION_CURRENT with this item right away on success.
     MissionCurrent(u16),
     /// Nothing on success; STATUSTEXT (from the vehicle) on refusal.
@@ -289,23 +289,27 @@ pub fn translate(
             int: false,
             mission_type: m.mission_type as u8,
         },
-        // geofence and rally points are not stored: their lists are empty, clearing them is a no-op
-        M::MISSION_REQUEST_LIST(m) if m.mission_type as u8 != 0 => {
-            Inbound::Link(LinkCommand::EmptyList {
-                mission_type: m.mission_type as u8,
-            })
-        }
-        M::MISSION_REQUEST_LIST(_) => {
-            Inbound::Vehicle(VehicleCommand::ReadMission, ReplyKind::MissionList)
+        M::MISSION_REQUEST_LIST(m) => {
+            let kind = m.mission_type as u8;
+            let read = match kind {
+                0 => VehicleCommand::ReadMission,
+                1 => VehicleCommand::ReadFence,
+                2 => VehicleCommand::ReadRally,
+                // MAV_MISSION_TYPE_ALL lists nothing
+                _ => return Inbound::Link(LinkCommand::EmptyList { mission_type: kind }),
+            };
+            Inbound::Vehicle(read, ReplyKind::MissionList(kind))
         }
         M::MISSION_ACK(_) => Inbound::MissionAck,
-        M::MISSION_CLEAR_ALL(m) if m.mission_type as u8 != 0 => {
-            Inbound::Link(LinkCommand::MissionAck {
-                mission_type: m.mission_type as u8,
-            })
-        }
-        M::MISSION_CLEAR_ALL(_) => {
-            Inbound::Vehicle(VehicleCommand::ClearMission, ReplyKind::MissionAck(0))
+        M::MISSION_CLEAR_ALL(m) => {
+            let kind = m.mission_type as u8;
+            let clear = match kind {
+                0 => VehicleCommand::ClearMission,
+                1 => VehicleCommand::ClearFence,
+                2 => VehicleCommand::ClearRally,
+                _ => return Inbound::Link(LinkCommand::MissionAck { mission_type: kind }),
+            };
+            Inbound::Vehicle(clear, ReplyKind::MissionAck(kind))
         }
         M::MISSION_SET_CURRENT(m) => Inbound::Vehicle(
             VehicleCommand::SetMissionCurrent(m.seq),

@@ -103,12 +103,12 @@ pub enum LinkCommand {
         /// Start (else stop).
         start: bool,
     },
-    /// MISSION_ACK ACCEPTED for a mission type the vehicle keeps empty (fence, rally).
+    /// MISSION_CLEAR_ALL of MAV_MISSION_TYPE_ALL: the three lists cleared, one MISSION_ACK.
     MissionAck {
         /// MAV_MISSION_TYPE.
         mission_type: u8,
     },
-    /// MISSION_COUNT 0 for a mission type the vehicle keeps empty.
+    /// MISSION_COUNT 0 for MAV_MISSION_TYPE_ALL, which lists nothing.
     EmptyList {
         /// MAV_MISSION_TYPE.
         mission_type: u8,

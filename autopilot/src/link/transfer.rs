@@ -1,13 +1,17 @@
-//! The mission protocol's transfers on one link: uploads (MISSION_COUNT, then the vehicle
-//! requests each item, retrying after 0.5 s, up to 5 times) and downloads (a snapshot of the
-//! stored mission per peer, answered item by item in the INT or legacy form asked for).
+//! The mission protocol's transfers on one link, for each of its three lists (the mission,
+//! the geofence, the rally points: MAV_MISSION_TYPE 0, 1, 2): uploads (MISSION_COUNT, then
+//! the vehicle requests each item, retrying after 0.5 s, up to 5 times) and downloads (a
+//! snapshot of the stored list per peer, answered item by item in the INT or legacy form
+//! asked for). Every request, item and ack carries the list's type, as MAVSDK checks.
 
 #![allow(deprecated)] // MISSION_REQUEST and MISSION_ITEM: still sent by pymavlink's mavwp
 
 use super::endpoint::Endpoint;
 use super::host::ReplyTo;
 use super::inbound::{ReplyKind, from_int};
-use crate::vehicle::{MAX_MISSION_ITEMS, MissionItem, Severity, VehicleCommand};
+use crate::vehicle::{
+    MAX_FENCE_ITEMS, MAX_MISSION_ITEMS, MAX_RALLY_POINTS, MissionItem, Severity, VehicleCommand,
+};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
 use std::collections::HashMap;
@@ -21,6 +25,8 @@ const RETRIES: u8 = 5;
 #[derive(Debug, Clone)]
 struct Upload {
     reply: ReplyTo,
+    /// MAV_MISSION_TYPE of the list.
+    kind: u8,
     count: u16,
     items: Vec<MissionItem>,
     last: Instant,
@@ -31,13 +37,14 @@ struct Upload {
 #[derive(Debug, Default)]
 pub struct Transfers {
     upload: Option<Upload>,
-    downloads: HashMap<SocketAddr, Vec<MissionItem>>,
+    /// Per peer: the list type and its items.
+    downloads: HashMap<SocketAddr, (u8, Vec<MissionItem>)>,
 }
 
 impl Transfers {
-    /// Keeps `items` as what `peer` downloads.
-    pub fn snapshot(&mut self, peer: SocketAddr, items: Vec<MissionItem>) {
-        self.downloads.insert(peer, items);
+    /// Keeps `items` of list `kind` as what `peer` downloads.
+    pub fn snapshot(&mut self, peer: SocketAddr, kind: u8, items: Vec<MissionItem>) {
+        self.downloads.insert(peer, (kind, items));
     }
 
     /// The peer acknowledged the end of its download.
@@ -53,7 +60,15 @@ pub fn mission_result(r: u8) -> mav::MavMissionResult {
         0 => R::MAV_MISSION_ACCEPTED,
         2 => R::MAV_MISSION_UNSUPPORTED_FRAME,
         3 => R::MAV_MISSION_UNSUPPORTED,
+        4 => R::MAV_MISSION_NO_SPACE,
         5 => R::MAV_MISSION_INVALID,
+        6 => R::MAV_MISSION_INVALID_PARAM1,
+        7 => R::MAV_MISSION_INVALID_PARAM2,
+        8 => R::MAV_MISSION_INVALID_PARAM3,
+        9 => R::MAV_MISSION_INVALID_PARAM4,
+        10 => R::MAV_MISSION_INVALID_PARAM5_X,
+        11 => R::MAV_MISSION_INVALID_PARAM6_Y,
+        12 => R::MAV_MISSION_INVALID_PARAM7,
         13 => R::MAV_MISSION_INVALID_SEQUENCE,
         14 => R::MAV_MISSION_DENIED,
         15 => R::MAV_MISSION_OPERATION_CANCELLED,
@@ -61,10 +76,13 @@ pub fn mission_result(r: u8) -> mav::MavMissionResult {
     }
 }
 
-fn mission_type(t: u8) -> mav::MavMissionType {
+/// MAV_MISSION_TYPE from its number (the three lists and ALL; anything else reads as the
+/// mission).
+pub fn mission_type(t: u8) -> mav::MavMissionType {
     match t {
         1 => mav::MavMissionType::MAV_MISSION_TYPE_FENCE,
         2 => mav::MavMissionType::MAV_MISSION_TYPE_RALLY,
+        255 => mav::MavMissionType::MAV_MISSION_TYPE_ALL,
         _ => mav::MavMissionType::MAV_MISSION_TYPE_MISSION,
     }
 }
@@ -82,38 +100,41 @@ impl Endpoint {
         self.send_to(&m, to.peer).await;
     }
 
-    async fn request_item(&mut self, to: ReplyTo, seq: u16) {
+    async fn request_item(&mut self, to: ReplyTo, kind: u8, seq: u16) {
         let m = MavMessage::MISSION_REQUEST_INT(mav::MISSION_REQUEST_INT_DATA {
             seq,
             target_system: to.system,
             target_component: to.component,
-            mission_type: mav::MavMissionType::MAV_MISSION_TYPE_MISSION,
+            mission_type: mission_type(kind),
         });
         self.send_to(&m, to.peer).await;
     }
 
     pub(super) async fn mission_count(&mut self, count: u16, kind: u8, to: ReplyTo) {
-        if kind != 0 {
-            // no geofence or rally storage: an empty one is fine, anything else is not
-            let result = if count == 0 { 0 } else { 3 };
-            return self.mission_ack(&to, kind, result).await;
-        }
+        let (list, limit, clear) = match kind {
+            0 => ("Mission", MAX_MISSION_ITEMS, VehicleCommand::ClearMission),
+            1 => ("Geofence", MAX_FENCE_ITEMS, VehicleCommand::ClearFence),
+            2 => ("Rally points", MAX_RALLY_POINTS, VehicleCommand::ClearRally),
+            // MAV_MISSION_TYPE_ALL is for clearing only
+            _ => return self.mission_ack(&to, kind, 3).await,
+        };
         if count == 0 {
-            return self.request(VehicleCommand::ClearMission, to).await;
+            return self.request(clear, to).await;
         }
-        if count > MAX_MISSION_ITEMS {
-            let why = format!("Mission rejected: count {count} exceeds {MAX_MISSION_ITEMS} items");
+        if count > limit {
+            let why = format!("{list} rejected: count {count} exceeds {limit} items");
             self.text_to(Severity::Error, &why, to.peer).await;
             return self.mission_ack(&to, kind, 4).await; // MAV_MISSION_NO_SPACE
         }
         self.transfers.upload = Some(Upload {
             reply: to,
+            kind,
             count,
             items: Vec::with_capacity(usize::from(count)),
             last: Instant::now(),
             tries: 0,
         });
-        self.request_item(to, 0).await;
+        self.request_item(to, kind, 0).await;
     }
 
     pub(super) async fn mission_item(
@@ -127,13 +148,10 @@ impl Endpoint {
             .transfers
             .upload
             .as_mut()
-            .filter(|u| u.reply.peer == to.peer)
+            .filter(|u| u.reply.peer == to.peer && u.kind == kind)
         else {
             return;
         };
-        if kind != 0 {
-            return;
-        }
         let next = up.items.len() as u16;
         if seq == next {
             up.items.push(item);
@@ -143,26 +161,35 @@ impl Endpoint {
         let next = up.items.len() as u16;
         if next < up.count {
             let reply = up.reply;
-            self.request_item(reply, next).await;
+            self.request_item(reply, kind, next).await;
         } else if let Some(done) = self.transfers.upload.take() {
             let reply = ReplyTo {
-                kind: ReplyKind::MissionAck(0),
+                kind: ReplyKind::MissionAck(kind),
                 ..done.reply
             };
-            self.request(VehicleCommand::UploadMission(done.items), reply)
-                .await;
+            let command = match kind {
+                1 => VehicleCommand::UploadFence(done.items),
+                2 => VehicleCommand::UploadRally(done.items),
+                _ => VehicleCommand::UploadMission(done.items),
+            };
+            self.request(command, reply).await;
         }
     }
 
     pub(super) async fn mission_request(&mut self, seq: u16, int: bool, kind: u8, to: ReplyTo) {
-        let current = self.tel().mission.current;
+        // only the mission has a current item
+        let current = if kind == 0 {
+            self.tel().mission.current
+        } else {
+            u16::MAX
+        };
         let Some(item) = self
             .transfers
             .downloads
             .get(&to.peer)
-            .and_then(|items| items.get(usize::from(seq)))
+            .filter(|(k, _)| *k == kind)
+            .and_then(|(_, items)| items.get(usize::from(seq)))
             .copied()
-            .filter(|_| kind == 0)
         else {
             return self.mission_ack(&to, kind, 13).await;
         };
@@ -184,7 +211,7 @@ impl Endpoint {
                 frame,
                 current: u8::from(seq == current),
                 autocontinue: u8::from(item.autocontinue),
-                mission_type: mav::MavMissionType::MAV_MISSION_TYPE_MISSION,
+                mission_type: mission_type(kind),
             })
         } else {
             MavMessage::MISSION_ITEM(mav::MISSION_ITEM_DATA {
@@ -202,7 +229,7 @@ impl Endpoint {
                 frame,
                 current: u8::from(seq == current),
                 autocontinue: u8::from(item.autocontinue),
-                mission_type: mav::MavMissionType::MAV_MISSION_TYPE_MISSION,
+                mission_type: mission_type(kind),
             })
         };
         self.send_to(&m, to.peer).await;
@@ -217,12 +244,13 @@ impl Endpoint {
         }
         up.last = Instant::now();
         up.tries += 1;
-        let (reply, next, give_up) = (up.reply, up.items.len() as u16, up.tries > RETRIES);
+        let (reply, kind) = (up.reply, up.kind);
+        let (next, give_up) = (up.items.len() as u16, up.tries > RETRIES);
         if give_up {
             self.transfers.upload = None;
-            self.mission_ack(&reply, 0, 15).await;
+            self.mission_ack(&reply, kind, 15).await;
         } else {
-            self.request_item(reply, next).await;
+            self.request_item(reply, kind, next).await;
         }
     }
 }
@@ -253,6 +281,12 @@ fn command_of(c: u16) -> mav::MavCmd {
         21 => C::MAV_CMD_NAV_LAND,
         22 => C::MAV_CMD_NAV_TAKEOFF,
         178 => C::MAV_CMD_DO_CHANGE_SPEED,
+        5000 => C::MAV_CMD_NAV_FENCE_RETURN_POINT,
+        5001 => C::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+        5002 => C::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
+        5003 => C::MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION,
+        5004 => C::MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION,
+        5100 => C::MAV_CMD_NAV_RALLY_POINT,
         _ => C::MAV_CMD_NAV_WAYPOINT,
     }
 }
