@@ -1,8 +1,9 @@
 """Bad input, end to end over UDP with pymavlink: a hovering vehicle is sent garbage
-datagrams, bad-CRC frames, NaN and 1e9 setpoints, commands and parameters beyond its limits.
-Every refusal is a COMMAND_ACK DENIED or a PARAM_ERROR plus a STATUSTEXT naming the field; the
-vehicle stays within 0.2 m of its hover, keeps its heartbeat and its mode, and lands on a
-normal command afterwards. (The pure, much longer fuzz runs in tests/tests/fuzz_receive.rs.)"""
+datagrams, bad-CRC frames, NaN and 1e9 setpoints, commands and parameters beyond its limits,
+geofence polygons of one vertex and circles of NaN radius. Every refusal is a COMMAND_ACK
+DENIED, a PARAM_ERROR or a MISSION_ACK result plus a STATUSTEXT naming the field; the vehicle
+stays within 0.2 m of its hover, keeps its heartbeat and its mode, and lands on a normal
+command afterwards. (The pure, much longer fuzz runs in tests/tests/fuzz_receive.rs.)"""
 
 import math
 import pathlib
@@ -78,6 +79,22 @@ def test_a_hovering_vehicle_refuses_bad_input_by_field_and_stays_put(swarm):
     assert err is not None and err.param_id == "SMDO_XY_TS", err
     c.mav.set_position_target_local_ned_send(0, 1, 1, 1, 0x0DF8, nan, 0, -2.5, 0, 0, 0, 0, 0, 0, 0, 0)
     assert recv(c, "STATUSTEXT", cond=lambda m: "position" in m.text) is not None
+
+    # geofence uploads a fence decoder must refuse: a polygon of one vertex, a circle of NaN
+    # radius; each a MISSION_ACK with PX4's result and a STATUSTEXT naming the item (in its
+    # first 50-character chunk)
+    for cmd, p1, result, text in [
+        (5001, 1.0, mav.MAV_MISSION_ERROR, "Geofence rejected: polygon (items 0-0)"),
+        (5003, nan, mav.MAV_MISSION_INVALID_PARAM1, "Geofence rejected: mission item 0: param1"),
+    ]:
+        c.mav.mission_count_send(1, 1, 1, mav.MAV_MISSION_TYPE_FENCE)
+        req = recv(c, "MISSION_REQUEST_INT", cond=lambda m: m.mission_type == 1)
+        assert req is not None and req.seq == 0, req
+        c.mav.mission_item_int_send(1, 1, 0, mav.MAV_FRAME_GLOBAL_INT, cmd, 0, 0, p1, 0, 0, 0,
+                                    473977420, 85455940, 0, mav.MAV_MISSION_TYPE_FENCE)
+        ack = recv(c, "MISSION_ACK", cond=lambda m: m.mission_type == 1)
+        assert ack is not None and ack.type == result, ack
+        assert recv(c, "STATUSTEXT", cond=lambda m: text in m.text) is not None, text
 
     # two thousand hostile datagrams: noise, truncated frames, and bit-flipped frames of a Land
     # command that fail their CRC
