@@ -603,7 +603,9 @@ fn hostile_fence_and_rally_uploads_are_refused_and_leave_a_hovering_vehicle_in_p
                 let Decoded::Message(m) = f.decoded else {
                     continue;
                 };
-                if let Inbound::MissionItem { item, .. } = translate(&m, &tel(link), &plane) {
+                if let Inbound::MissionItem { item, .. } =
+                    translate(&m, SenderClock::Vehicle, &tel(link), &plane)
+                {
                     items.push(item);
                 }
             }
