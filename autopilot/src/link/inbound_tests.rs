@@ -474,3 +474,49 @@ fn manual_control_is_sticks_for_this_vehicle_and_out_of_range_axes_are_named() {
         Inbound::Notice("MANUAL_CONTROL rejected: x 2000 outside -1000..1000".into())
     );
 }
+
+#[test]
+fn each_mission_type_lists_and_clears_its_own_store() {
+    use mav::MavMissionType as T;
+    let plane = TangentPlane::default();
+    let go = |m: MavMessage| translate(&m, SenderClock::Vehicle, &tel(), &plane);
+    let list = |mission_type| {
+        go(MavMessage::MISSION_REQUEST_LIST(
+            mav::MISSION_REQUEST_LIST_DATA {
+                target_system: 1,
+                target_component: 1,
+                mission_type,
+            },
+        ))
+    };
+    let clear = |mission_type| {
+        go(MavMessage::MISSION_CLEAR_ALL(mav::MISSION_CLEAR_ALL_DATA {
+            target_system: 1,
+            target_component: 1,
+            mission_type,
+        }))
+    };
+    use VehicleCommand as C;
+    for (t, n, read, wipe) in [
+        (
+            T::MAV_MISSION_TYPE_MISSION,
+            0,
+            C::ReadMission,
+            C::ClearMission,
+        ),
+        (T::MAV_MISSION_TYPE_FENCE, 1, C::ReadFence, C::ClearFence),
+        (T::MAV_MISSION_TYPE_RALLY, 2, C::ReadRally, C::ClearRally),
+    ] {
+        assert_eq!(list(t), Inbound::Vehicle(read, ReplyKind::MissionList(n)));
+        assert_eq!(clear(t), Inbound::Vehicle(wipe, ReplyKind::MissionAck(n)));
+    }
+    // ALL: nothing to list; a clear of all three, acknowledged once by the link
+    assert_eq!(
+        list(T::MAV_MISSION_TYPE_ALL),
+        Inbound::Link(LinkCommand::EmptyList { mission_type: 255 })
+    );
+    assert_eq!(
+        clear(T::MAV_MISSION_TYPE_ALL),
+        Inbound::Link(LinkCommand::MissionAck { mission_type: 255 })
+    );
+}
