@@ -45,10 +45,38 @@ impl Shaping {
             frame.velocity,
             dt,
         );
+        (r, self.steer_yaw(t, sp.yaw, dt))
+    }
+
+    /// Moves the yaw reference one tick towards heading `yaw` (rad) the short way round.
+    pub fn steer_yaw(&mut self, t: &Tuning, yaw: f64, dt: f64) -> JerkLimitedAxis {
         self.yaw
-            .step(&t.yaw_reference, wrap_pi(sp.yaw - self.yaw.pos), 0.0, dt);
+            .step(&t.yaw_reference, wrap_pi(yaw - self.yaw.pos), 0.0, dt);
         self.yaw.pos = wrap_pi(self.yaw.pos);
-        (r, self.yaw)
+        self.yaw
+    }
+
+    /// Sets the yaw reference where something else steered it (a body-rate reference), so
+    /// the next heading command continues from there.
+    pub fn set_yaw(&mut self, yaw: JerkLimitedAxis) {
+        self.yaw = yaw;
+    }
+
+    /// Forgets the position command: the next [`Shaping::update`] starts its reference at
+    /// the measured position and velocity again, as on the first tick (after a stretch
+    /// flown on attitude, where the vehicle went wherever its thrust took it).
+    pub fn restart_position(&mut self) {
+        self.position = PositionShaper::new();
+    }
+
+    /// A position reference at the measured state, for the diagnostics of a tick that
+    /// tracked no position.
+    pub fn measured(frame: &SensorFrame) -> PositionReference {
+        PositionReference {
+            position: frame.position,
+            velocity: frame.velocity,
+            ..Default::default()
+        }
     }
 }
 

@@ -4,6 +4,7 @@ use super::diagnostics::ControllerDiagnostics;
 use super::model::AirframeModel;
 use super::pid::PidController;
 use super::smdo_controller::SmdoController;
+use super::target::ControlTarget;
 use super::tuning::Tuning;
 use crate::hal::{MotorCommand, SensorFrame};
 use nalgebra::Vector3;
@@ -81,6 +82,18 @@ impl FlightController {
         match self {
             FlightController::Smdo(c) => c.update(frame, setpoint),
             FlightController::Pid(c) => c.update(frame, setpoint),
+        }
+    }
+
+    /// One control tick on any [`ControlTarget`]: a trajectory as [`FlightController::update`]
+    /// flies it, or an attitude (or body rates) and a collective thrust entering below the
+    /// translation loop (PX4's offboard attitude setpoints, Stabilized flight). Switching
+    /// between the two is bumpless: a trajectory after an attitude command starts its
+    /// reference at the measured state.
+    pub fn track(&mut self, frame: &SensorFrame, target: &ControlTarget) -> MotorCommand {
+        match self {
+            FlightController::Smdo(c) => c.track(frame, target),
+            FlightController::Pid(c) => c.track(frame, target),
         }
     }
 

@@ -2,13 +2,18 @@
 //!
 //! It flies on the same references, allocation and rotor-speed loop as the SMDO cascade (see
 //! [`super::chain`]), so a comparison measures only the middle of the cascade. The structure and
-//! anti-windup follow PX4's PositionControl, AttitudeControl and RateControl.
+//! anti-windup follow PX4's PositionControl, AttitudeControl and RateControl. An attitude
+//! command enters at the attitude P (an attitude) or the rate PID (body rates), as PX4's
+//! offboard attitude and rate setpoints do.
 
 use super::Setpoint;
 use super::chain::{Actuation, Shaping};
 use super::diagnostics::{ControllerDiagnostics, ObserverRotors};
+use super::geometry::{thrust_axis, yaw_of};
 use super::model::AirframeModel;
 pub use super::pid_tuning::{PidTuning, RateOutput};
+use super::shaping::JerkLimitedAxis;
+use super::target::{ControlTarget, Orientation, collective_max};
 use super::tuning::Tuning;
 use crate::hal::{MotorCommand, SensorFrame};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
@@ -25,6 +30,8 @@ struct State {
     gyro_prev: Vector3<f64>,
     gyro_dot: Vector3<f64>,
     saturated: [bool; 2],
+    /// The position and velocity loops were bypassed at the last tick (an attitude command).
+    bypassed: bool,
 }
 
 /// The PID flight controller.
@@ -62,6 +69,43 @@ fn attitude_from_thrust(up: &Vector3<f64>, yaw: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r))
 }
 
+/// PX4's attitude P: the reduced attitude error towards `qd` from `q` with the yaw weight,
+/// the yaw rate feed-forward `yaw_rate`, and the rate setpoint within MC_*RATE_MAX.
+fn attitude_rate(
+    p: &PidTuning,
+    q: &UnitQuaternion<f64>,
+    qd: &UnitQuaternion<f64>,
+    yaw_rate: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let (q, qd) = (*q, *qd);
+    let e_z = q * Vector3::z();
+    let e_z_d = qd * Vector3::z();
+    let qd_red = UnitQuaternion::rotation_between(&e_z, &e_z_d).map_or(qd, |qr| qr * q);
+    let mut q_mix = qd_red.inverse() * qd;
+    if q_mix.w < 0.0 {
+        q_mix = UnitQuaternion::new_unchecked(-q_mix.into_inner());
+    }
+    let (w0, w3) = (q_mix.w.clamp(-1.0, 1.0), q_mix.k.clamp(-1.0, 1.0));
+    let mix = nalgebra::Quaternion::new(
+        (p.yaw_weight * w0.acos()).cos(),
+        0.0,
+        0.0,
+        (p.yaw_weight * w3.asin()).sin(),
+    );
+    let qd = qd_red * UnitQuaternion::new_normalize(mix);
+    let mut qe = (q.inverse() * qd).into_inner();
+    if qe.w < 0.0 {
+        qe = -qe;
+    }
+    let eq = 2.0 * qe.imag();
+    let mut rate_sp = Vector3::from(p.attitude_p).component_mul(&eq);
+    rate_sp += (q.inverse() * Vector3::z()) * yaw_rate;
+    for i in 0..3 {
+        rate_sp[i] = rate_sp[i].clamp(-p.rate_max[i], p.rate_max[i]);
+    }
+    (eq, rate_sp)
+}
+
 impl PidController {
     /// A controller for `model` with `tuning` (its `pid` part), called every `dt` seconds.
     pub fn new(model: &AirframeModel, tuning: &Tuning, dt: f64) -> Self {
@@ -90,8 +134,15 @@ impl PidController {
         &self.diagnostics
     }
 
-    /// One control tick.
+    /// One control tick on a trajectory setpoint.
     pub fn update(&mut self, frame: &SensorFrame, sp: &Setpoint) -> MotorCommand {
+        self.track(frame, &ControlTarget::Trajectory(*sp))
+    }
+
+    /// One control tick on whatever `target` asks the loops to close on: a trajectory
+    /// through position and velocity, an attitude through the attitude P, body rates
+    /// straight to the rate PID (PX4's offboard attitude and rate setpoints).
+    pub fn track(&mut self, frame: &SensorFrame, target: &ControlTarget) -> MotorCommand {
         let (t, m, dt) = (&self.tuning, &self.model, self.dt);
         let p = &t.pid;
         let st = self.state.get_or_insert_with(|| State {
@@ -104,90 +155,108 @@ impl PidController {
             gyro_prev: frame.gyro,
             gyro_dot: Vector3::zeros(),
             saturated: [false; 2],
+            bypassed: false,
         });
-        let (r, yaw) = st.shaping.update(t, frame, sp, dt);
-        let g = m.gravity;
-
-        // position P → velocity setpoint
-        let kp = Vector3::new(p.position_p_xy, p.position_p_xy, p.position_p_z);
-        let v_sp = kp.component_mul(&(r.position - frame.position)) + r.velocity;
-        // velocity PID → acceleration setpoint
-        low_pass(
-            &mut st.velocity_dot,
-            (frame.velocity - st.velocity_prev) / dt,
-            p.velocity_derivative_tau,
-            dt,
-        );
-        st.velocity_prev = frame.velocity;
-        let [pxy, ixy, dxy] = p.velocity_pid_xy;
-        let [pz, iz, dz] = p.velocity_pid_z;
-        let (kvp, kvi, kvd) = (
-            Vector3::new(pxy, pxy, pz),
-            Vector3::new(ixy, ixy, iz),
-            Vector3::new(dxy, dxy, dz),
-        );
-        let mut e_v = v_sp - frame.velocity;
-        let a_sp = kvp.component_mul(&e_v) + st.velocity_integral
-            - kvd.component_mul(&st.velocity_dot)
-            + r.acceleration;
-
-        // thrust vector: direction (a_x, a_y, −g) tilt-limited, magnitude (g − a_z)/cos(tilt)
-        let mut up = Vector3::new(a_sp.x, a_sp.y, -g).normalize();
-        let tilt = up.xy().norm().atan2(-up.z);
-        if tilt > p.tilt_max {
-            let h = up.xy().normalize() * p.tilt_max.sin();
-            up = Vector3::new(h.x, h.y, -p.tilt_max.cos());
-        }
-        let f_max = t.translation.specific_thrust_max;
-        let raw_mag = (g - a_sp.z) / (-up.z);
-        let mag = raw_mag.clamp(p.thrust_min, f_max);
-        let f = up * mag;
-        // PX4 anti-windup: vertical stop, horizontal tracking with gain 2/P
-        if (raw_mag <= p.thrust_min && e_v.z >= 0.0) || (raw_mag >= f_max && e_v.z <= 0.0) {
-            e_v.z = 0.0;
-        }
-        let a_xy = a_sp.xy();
-        let produced = f.xy();
-        let limited = if a_xy.norm_squared() > produced.norm_squared() {
-            produced
-        } else {
-            a_xy
-        };
-        let arw = 2.0 / pxy.max(1e-6);
-        e_v.x -= arw * (a_xy.x - limited.x);
-        e_v.y -= arw * (a_xy.y - limited.y);
-        st.velocity_integral += kvi.component_mul(&e_v) * dt;
-        st.velocity_integral.z = st.velocity_integral.z.clamp(-g, g);
-        let thrust = m.mass * mag;
-
-        // attitude: PX4's reduced attitude error with yaw weight
         let q = frame.attitude;
-        let qd = attitude_from_thrust(&up, yaw.pos);
-        let e_z = q * Vector3::z();
-        let e_z_d = qd * Vector3::z();
-        let qd_red = UnitQuaternion::rotation_between(&e_z, &e_z_d).map_or(qd, |qr| qr * q);
-        let mut q_mix = qd_red.inverse() * qd;
-        if q_mix.w < 0.0 {
-            q_mix = UnitQuaternion::new_unchecked(-q_mix.into_inner());
-        }
-        let (w0, w3) = (q_mix.w.clamp(-1.0, 1.0), q_mix.k.clamp(-1.0, 1.0));
-        let mix = nalgebra::Quaternion::new(
-            (p.yaw_weight * w0.acos()).cos(),
-            0.0,
-            0.0,
-            (p.yaw_weight * w3.asin()).sin(),
-        );
-        let qd = qd_red * UnitQuaternion::new_normalize(mix);
-        let mut qe = (q.inverse() * qd).into_inner();
-        if qe.w < 0.0 {
-            qe = -qe;
-        }
-        let eq = 2.0 * qe.imag();
-        let mut rate_sp = Vector3::from(p.attitude_p).component_mul(&eq);
-        rate_sp += (q.inverse() * Vector3::z()) * yaw.vel;
-        for i in 0..3 {
-            rate_sp[i] = rate_sp[i].clamp(-p.rate_max[i], p.rate_max[i]);
-        }
+        let (r, yaw, f, thrust, up, eq, rate_sp) = match target {
+            ControlTarget::Trajectory(sp) => {
+                if st.bypassed {
+                    // back from an attitude command: the position reference restarts at
+                    // the measured state, the velocity derivative from here
+                    st.shaping.restart_position();
+                    st.velocity_prev = frame.velocity;
+                    st.velocity_dot = Vector3::zeros();
+                    st.bypassed = false;
+                }
+                let (r, yaw) = st.shaping.update(t, frame, sp, dt);
+                let g = m.gravity;
+
+                // position P → velocity setpoint
+                let kp = Vector3::new(p.position_p_xy, p.position_p_xy, p.position_p_z);
+                let v_sp = kp.component_mul(&(r.position - frame.position)) + r.velocity;
+                // velocity PID → acceleration setpoint
+                low_pass(
+                    &mut st.velocity_dot,
+                    (frame.velocity - st.velocity_prev) / dt,
+                    p.velocity_derivative_tau,
+                    dt,
+                );
+                st.velocity_prev = frame.velocity;
+                let [pxy, ixy, dxy] = p.velocity_pid_xy;
+                let [pz, iz, dz] = p.velocity_pid_z;
+                let (kvp, kvi, kvd) = (
+                    Vector3::new(pxy, pxy, pz),
+                    Vector3::new(ixy, ixy, iz),
+                    Vector3::new(dxy, dxy, dz),
+                );
+                let mut e_v = v_sp - frame.velocity;
+                let a_sp = kvp.component_mul(&e_v) + st.velocity_integral
+                    - kvd.component_mul(&st.velocity_dot)
+                    + r.acceleration;
+
+                // thrust vector: direction (a_x, a_y, −g) tilt-limited, magnitude (g − a_z)/cos(tilt)
+                let mut up = Vector3::new(a_sp.x, a_sp.y, -g).normalize();
+                let tilt = up.xy().norm().atan2(-up.z);
+                if tilt > p.tilt_max {
+                    let h = up.xy().normalize() * p.tilt_max.sin();
+                    up = Vector3::new(h.x, h.y, -p.tilt_max.cos());
+                }
+                let f_max = t.translation.specific_thrust_max;
+                let raw_mag = (g - a_sp.z) / (-up.z);
+                let mag = raw_mag.clamp(p.thrust_min, f_max);
+                let f = up * mag;
+                // PX4 anti-windup: vertical stop, horizontal tracking with gain 2/P
+                if (raw_mag <= p.thrust_min && e_v.z >= 0.0) || (raw_mag >= f_max && e_v.z <= 0.0) {
+                    e_v.z = 0.0;
+                }
+                let a_xy = a_sp.xy();
+                let produced = f.xy();
+                let limited = if a_xy.norm_squared() > produced.norm_squared() {
+                    produced
+                } else {
+                    a_xy
+                };
+                let arw = 2.0 / pxy.max(1e-6);
+                e_v.x -= arw * (a_xy.x - limited.x);
+                e_v.y -= arw * (a_xy.y - limited.y);
+                st.velocity_integral += kvi.component_mul(&e_v) * dt;
+                st.velocity_integral.z = st.velocity_integral.z.clamp(-g, g);
+                let thrust = m.mass * mag;
+
+                // attitude: PX4's reduced attitude error with yaw weight
+                let qd = attitude_from_thrust(&up, yaw.pos);
+                let (eq, rate_sp) = attitude_rate(p, &q, &qd, yaw.vel);
+                (r, yaw, f, thrust, up, eq, rate_sp)
+            }
+            ControlTarget::Attitude(cmd) => {
+                st.bypassed = true;
+                let heading = JerkLimitedAxis::at(yaw_of(&q));
+                st.shaping.set_yaw(heading);
+                let thrust = cmd.thrust.clamp(0.0, 1.0) * collective_max(m, t);
+                let up = thrust_axis(&q);
+                let f = up * (thrust / m.mass);
+                let (eq, rate_sp) = match cmd.orientation {
+                    Orientation::Attitude(qd) => attitude_rate(p, &q, &qd, 0.0),
+                    Orientation::Rates(w) => {
+                        // PX4: body rates go to the rate PID as they are
+                        let rate_max = Vector3::from(p.rate_max);
+                        (
+                            Vector3::zeros(),
+                            w.zip_map(&rate_max, |w, l| w.clamp(-l, l)),
+                        )
+                    }
+                };
+                (
+                    Shaping::measured(frame),
+                    heading,
+                    f,
+                    thrust,
+                    up,
+                    eq,
+                    rate_sp,
+                )
+            }
+        };
 
         // rate PID → torque
         low_pass(

@@ -10,7 +10,7 @@
 use super::frames::command_header;
 use super::mav_cmd::{LinkCommand, translate_command};
 use super::outbound::AUTOPILOT_COMPONENT;
-use super::setpoints::{SenderClock, global_setpoint, local_setpoint};
+use super::setpoints::{SenderClock, attitude_setpoint, global_setpoint, local_setpoint};
 use crate::vehicle::{MissionItem, ParamQuery, Sticks, TangentPlane, Telemetry, VehicleCommand};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
@@ -223,9 +223,10 @@ pub fn translate(
             Ok(s) => Inbound::Vehicle(VehicleCommand::ManualControl(s), ReplyKind::Silent),
             Err(why) => Inbound::Notice(why),
         },
-        M::SET_ATTITUDE_TARGET(_) => Inbound::Notice(
-            "Attitude setpoints are not supported: send SET_POSITION_TARGET_LOCAL_NED".into(),
-        ),
+        M::SET_ATTITUDE_TARGET(s) => match attitude_setpoint(s) {
+            Ok(cmd) => Inbound::Vehicle(VehicleCommand::AttitudeSetpoint(cmd), ReplyKind::Silent),
+            Err(why) => Inbound::Notice(why),
+        },
         M::PARAM_REQUEST_READ(p) => {
             let q = if p.param_index >= 0 {
                 ParamQuery::Index(p.param_index as u16)

@@ -121,6 +121,8 @@ pub enum VehicleCommand {
     Setpoint(OffboardSetpoint),
     /// The sticks of a MANUAL_CONTROL (joystick, gamepad, a ground station's virtual sticks).
     ManualControl(Sticks),
+    /// An offboard attitude or body-rate setpoint with its thrust (SET_ATTITUDE_TARGET).
+    AttitudeSetpoint(crate::control::AttitudeCommand),
     /// Read parameters.
     ReadParams(ParamQuery),
     /// Set a parameter from PARAM_SET's raw field, decoded by the parameter's own kind.

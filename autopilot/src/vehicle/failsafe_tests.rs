@@ -180,6 +180,71 @@ fn offboard_setpoints_lost_for_com_of_loss_t_hold() {
     assert!(f.v.alarms.failsafe() && f.said("Offboard setpoints lost for 1.0 s"));
 }
 
+/// A level attitude on MPC_THR_HOVER (SET_ATTITUDE_TARGET).
+fn level(f: &Flight) -> VehicleCommand {
+    VehicleCommand::AttitudeSetpoint(crate::control::AttitudeCommand {
+        orientation: crate::control::Orientation::Attitude(nalgebra::UnitQuaternion::identity()),
+        thrust: f.v.settings.thr_hover,
+    })
+}
+
+#[test]
+fn an_attitude_stream_starts_offboard_and_its_loss_holds_as_a_position_stream() {
+    let mut f = Flight::hovering();
+    let r =
+        f.v.command(VehicleCommand::SetMode(FlightMode::Offboard), f.t);
+    assert!(
+        r.reason()
+            .is_some_and(|w| w.contains("no setpoint received")),
+        "{r:?}"
+    );
+    f.ok(level(&f));
+    f.ok(VehicleCommand::SetMode(FlightMode::Offboard));
+    for _ in 0..20 {
+        f.ok(level(&f));
+        f.run(0.1);
+    }
+    assert_eq!(f.v.mode, FlightMode::Offboard, "{:?}", f.texts);
+    // no position setpoint while the attitude is flown: nothing to report as a target
+    assert_eq!(f.v.telemetry(f.t).target, None);
+    f.run(0.85);
+    assert_eq!(f.v.mode, FlightMode::Offboard);
+    f.run(0.1);
+    assert_eq!(f.v.mode, FlightMode::Hold);
+    assert!(f.v.alarms.failsafe() && f.said("Offboard setpoints lost for 1.0 s"));
+}
+
+#[test]
+fn attitude_setpoints_that_cannot_be_flown_are_refused_saying_why() {
+    let mut f = Flight::hovering();
+    let attitude = |thrust: f64, orientation| {
+        VehicleCommand::AttitudeSetpoint(crate::control::AttitudeCommand {
+            orientation,
+            thrust,
+        })
+    };
+    let level = crate::control::Orientation::Attitude(nalgebra::UnitQuaternion::identity());
+    let spin = |w: f64| crate::control::Orientation::Rates(Vector3::new(0.0, 0.0, w));
+    for (cmd, why) in [
+        (attitude(1.2, level), "thrust 1.2 is outside 0..1"),
+        (attitude(-0.1, level), "thrust -0.1 is outside 0..1"),
+        (attitude(f64::NAN, level), "thrust is not a number"),
+        (attitude(0.5, spin(f64::NAN)), "body rate is not a number"),
+        (
+            attitude(0.5, spin(5.0)),
+            "body rate 286 deg/s beyond 220 deg/s",
+        ),
+    ] {
+        let r = f.v.command(cmd, f.t);
+        assert_eq!(
+            r,
+            Response::Denied(format!("Offboard setpoint rejected: {why}"))
+        );
+    }
+    // none of them counts as a setpoint: offboard still has nothing to follow
+    assert!(f.v.command(VehicleCommand::SetMode(FlightMode::Offboard), f.t) != Response::Accepted);
+}
+
 /// Follows a leader in Offboard for 5 s: a setpoint every 10 ms, its heartbeat every second.
 fn follow(f: &mut Flight) {
     offboard(f);

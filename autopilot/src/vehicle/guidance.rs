@@ -11,7 +11,7 @@ use super::mode::{FlightMode, LandedState};
 use super::orbit::Orbit;
 use super::rally::{self, Destination};
 use super::state::Vehicle;
-use crate::control::Setpoint;
+use crate::control::{ControlTarget, Setpoint};
 use crate::hal::TimeUs;
 use nalgebra::Vector3;
 
@@ -115,12 +115,22 @@ impl Guide {
 }
 
 impl Vehicle {
-    /// The setpoint of this tick (None: nothing to fly).
-    pub(super) fn guide(&mut self, now: TimeUs) -> Option<Setpoint> {
+    /// What the controller tracks this tick (None: nothing to fly): offboard's setpoint of
+    /// either kind, or the trajectory of an automatic mode.
+    pub(super) fn guide(&mut self, now: TimeUs) -> Option<ControlTarget> {
+        if self.guide == Guide::Offboard {
+            let (here, yaw) = (self.frame.position, self.yaw());
+            return self.offboard.target(here, yaw, self.cfg.dt);
+        }
+        self.automatic(now).map(ControlTarget::Trajectory)
+    }
+
+    /// The trajectory setpoint of this tick in an automatic mode (None: nothing to fly).
+    fn automatic(&mut self, now: TimeUs) -> Option<Setpoint> {
         match self.guide {
             Guide::Ground | Guide::Pending(..) => {
                 self.guide = Guide::Go(Leg::hold(self.frame.position, self.yaw()));
-                self.guide(now)
+                self.automatic(now)
             }
             Guide::Climb(leg, then) => {
                 if leg.done(now) && (self.frame.position.z - leg.end().z).abs() < CLIMB_DONE {
@@ -184,10 +194,8 @@ impl Vehicle {
                 Some(leg.sample(now))
             }
             Guide::MissionLeg { leg, arrived, land } => self.mission_leg(leg, arrived, land, now),
-            Guide::Offboard => {
-                let (here, yaw) = (self.frame.position, self.yaw());
-                self.offboard.command(here, yaw, self.cfg.dt)
-            }
+            // flown by `guide`, which may hand the controller an attitude instead
+            Guide::Offboard => None,
             Guide::Orbit(mut orbit) => {
                 let sp = orbit.sample(now, self.settings.acc_hor, self.settings.climb);
                 self.guide = Guide::Orbit(orbit);

@@ -1,16 +1,26 @@
 //! Offboard setpoints: validation, the loss timer, and turning a partial setpoint (position,
-//! velocity or acceleration, each optional) into the full command the controller tracks.
+//! velocity or acceleration, each optional) into the full command the controller tracks; an
+//! attitude setpoint (SET_ATTITUDE_TARGET) is passed on as it is, below the translation loop.
 
 use super::command::OffboardSetpoint;
-use crate::control::Setpoint;
+use crate::control::{AttitudeCommand, ControlTarget, Orientation, Setpoint};
 use crate::hal::TimeUs;
 use nalgebra::Vector3;
+
+/// The kind of the last offboard setpoint: PX4's offboard follows whichever kind arrived last.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stream {
+    /// SET_POSITION_TARGET_*: the full cascade.
+    Trajectory(OffboardSetpoint),
+    /// SET_ATTITUDE_TARGET: attitude or body rates and thrust.
+    Attitude(AttitudeCommand),
+}
 
 /// The last offboard setpoint and the state integrated from it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OffboardState {
-    /// The last setpoint and when it arrived (for the loss timer).
-    last: Option<(OffboardSetpoint, TimeUs)>,
+    /// The last setpoint and when it arrived (for the loss timer, whichever its kind).
+    last: Option<(Stream, TimeUs)>,
     /// The instant the last setpoint is for: its stamp, or its arrival (see [`sample_time`]).
     sampled: TimeUs,
     position: Option<Vector3<f64>>,
@@ -95,7 +105,65 @@ pub fn invalid_field(sp: &OffboardSetpoint) -> Option<&'static str> {
     None
 }
 
+/// Fastest body rate an offboard setpoint may ask for, rad/s (PX4's MC_ROLLRATE_MAX and
+/// MC_PITCHRATE_MAX, 220°/s; the controller shapes within its own, lower, limits).
+pub const MAX_BODY_RATE: f64 = 220.0 * std::f64::consts::PI / 180.0;
+
+/// Why an attitude setpoint cannot be flown: a thrust outside PX4's normalised 0..1 or not
+/// a number, a body rate not a number or beyond [`MAX_BODY_RATE`] (the quaternion is a
+/// unit quaternion by its type; the link checks the one it received).
+pub fn invalid_attitude(cmd: &AttitudeCommand) -> Option<String> {
+    if !cmd.thrust.is_finite() {
+        return Some("thrust is not a number".into());
+    }
+    if !(0.0..=1.0).contains(&cmd.thrust) {
+        return Some(format!("thrust {} is outside 0..1", cmd.thrust));
+    }
+    match cmd.orientation {
+        Orientation::Rates(w) if !w.iter().all(|x| x.is_finite()) => {
+            Some("body rate is not a number".into())
+        }
+        Orientation::Rates(w) if w.amax() > MAX_BODY_RATE => Some(format!(
+            "body rate {:.0} deg/s beyond {:.0} deg/s",
+            w.amax().to_degrees(),
+            MAX_BODY_RATE.to_degrees()
+        )),
+        Orientation::Attitude(q) if !q.coords.iter().all(|x| x.is_finite()) => {
+            Some("attitude is not a number".into())
+        }
+        _ => None,
+    }
+}
+
 impl OffboardState {
+    /// Stores a validated attitude setpoint received at `now`: the trajectory state is
+    /// dropped, so a later position or velocity setpoint starts from where the vehicle is.
+    pub fn receive_attitude(&mut self, cmd: AttitudeCommand, now: TimeUs) {
+        *self = OffboardState {
+            last: Some((Stream::Attitude(cmd), now)),
+            ..OffboardState::default()
+        };
+    }
+
+    /// The last attitude setpoint, if the stream is one of attitudes.
+    pub fn last_attitude(&self) -> Option<&AttitudeCommand> {
+        match &self.last {
+            Some((Stream::Attitude(c), _)) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// What the controller tracks this tick of `dt` s (see [`OffboardState::command`] for a
+    /// trajectory stream; an attitude stream's last setpoint is held as it is).
+    pub fn target(&mut self, here: Vector3<f64>, yaw: f64, dt: f64) -> Option<ControlTarget> {
+        match self.last? {
+            (Stream::Attitude(c), _) => Some(ControlTarget::Attitude(c)),
+            (Stream::Trajectory(_), _) => {
+                self.command(here, yaw, dt).map(ControlTarget::Trajectory)
+            }
+        }
+    }
+
     /// Stores a validated setpoint (world NED) received at `now`.
     pub fn receive(&mut self, sp: OffboardSetpoint, now: TimeUs) {
         if let Some(p) = sp.position {
@@ -106,7 +174,7 @@ impl OffboardState {
         }
         let sampled = sample_time(&sp, now);
         self.jerk = self.jerk_to(&sp, sampled);
-        self.last = Some((sp, now));
+        self.last = Some((Stream::Trajectory(sp), now));
         self.sampled = sampled;
         self.age = (now - sampled).as_secs_f64();
     }
@@ -115,10 +183,10 @@ impl OffboardState {
     /// both are full trajectory samples (position, velocity and acceleration); two samples
     /// within one millisecond (one control tick) keep the estimate they found.
     fn jerk_to(&self, sp: &OffboardSetpoint, sampled: TimeUs) -> JerkEstimate {
-        let Some((last, _)) = self.last else {
+        let Some(last) = self.last() else {
             return JerkEstimate::default();
         };
-        let (Some(a0), Some(a1)) = (trajectory_accel(&last), trajectory_accel(sp)) else {
+        let (Some(a0), Some(a1)) = (trajectory_accel(last), trajectory_accel(sp)) else {
             return JerkEstimate::default();
         };
         let interval = (sampled - self.sampled).as_secs_f64();
@@ -146,9 +214,12 @@ impl OffboardState {
             .is_some_and(|(_, t)| (now - t).as_secs_f64() > timeout)
     }
 
-    /// The last setpoint as received.
+    /// The last trajectory setpoint as received (none once attitudes are streamed).
     pub fn last(&self) -> Option<&OffboardSetpoint> {
-        self.last.as_ref().map(|(s, _)| s)
+        match &self.last {
+            Some((Stream::Trajectory(s), _)) => Some(s),
+            _ => None,
+        }
     }
 
     /// Forgets everything (offboard ended).
@@ -164,7 +235,7 @@ impl OffboardState {
     /// the control rate instead of stepping at the stream rate, which the controller's
     /// position reference would otherwise shape as a train of small jumps.
     pub fn command(&mut self, here: Vector3<f64>, yaw: f64, dt: f64) -> Option<Setpoint> {
-        let (sp, _) = self.last?;
+        let sp = *self.last()?;
         let a0 = sp.acceleration.unwrap_or_else(Vector3::zeros);
         let carry = self.age.min(MAX_CARRY);
         self.age += dt;

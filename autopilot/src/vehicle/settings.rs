@@ -105,10 +105,13 @@ pub struct Settings {
     /// COM_RCL_EXCEPT: modes in which a manual-control loss does nothing (bit 0 Mission,
     /// bit 1 Hold, bit 2 Offboard).
     pub rcl_except: u32,
+    /// MPC_THR_HOVER: the normalised thrust that holds the weight level, 0..1.
+    pub thr_hover: f64,
 }
 
-/// The vehicle's own parameter definitions with their defaults, for system id `sysid`.
-pub fn own_params(sysid: u8) -> Vec<ParamDef> {
+/// The vehicle's own parameter definitions with their defaults, for system id `sysid` and
+/// an airframe that hovers at normalised thrust `hover` (see [`crate::control::hover_thrust`]).
+pub fn own_params(sysid: u8, hover: f64) -> Vec<ParamDef> {
     vec![
         // automatic flight: PX4's names and defaults; the ranges are PX4's except where the
         // X-4 cannot fly PX4's top (see the module's doc comment)
@@ -170,6 +173,9 @@ pub fn own_params(sysid: u8) -> Vec<ParamDef> {
         // Orbit (orbit.rs): PX4's names, defaults and ranges
         ParamDef::real("MC_ORBIT_RAD_MAX", 1000.0, 1.0, 10_000.0),
         ParamDef::int("MC_ORBIT_YAW_MOD", 0, 0, 4),
+        // PX4's name and range; its default (0.5) is a guess a hover-thrust estimator
+        // corrects in flight, here it is what the rotor model gives: (Ω_hover / Ω_max)²
+        ParamDef::real("MPC_THR_HOVER", hover, 0.1, 0.8),
     ]
 }
 
@@ -268,6 +274,7 @@ impl Settings {
             rc_loss: v("COM_RC_LOSS_T", 0.5),
             rcl_action: v("NAV_RCL_ACT", 2.0),
             rcl_except: v("COM_RCL_EXCEPT", 4.0).clamp(0.0, 31.0) as u32,
+            thr_hover: v("MPC_THR_HOVER", 0.5),
         }
     }
 }
@@ -279,14 +286,19 @@ mod tests {
 
     #[test]
     fn every_name_fits_a_mavlink_param_id_and_defaults_read_back() {
-        for p in own_params(7) {
+        for p in own_params(7, 0.44) {
             assert!(
                 p.name.len() <= 16,
                 "{} is longer than 16 characters",
                 p.name
             );
         }
-        let s = Settings::from_params(&Params::new(own_params(7), Tuning::default(), Vec::new()));
+        let s = Settings::from_params(&Params::new(
+            own_params(7, 0.44),
+            Tuning::default(),
+            Vec::new(),
+        ));
+        assert!((s.thr_hover - 0.44).abs() < 1e-6);
         assert_eq!(s.system_id, 7);
         assert_eq!((s.takeoff_alt, s.disarm_preland), (2.5, 10.0));
         assert!(!s.failure_injection);

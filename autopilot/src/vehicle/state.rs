@@ -19,7 +19,7 @@ use super::power::{Motors, Power};
 use super::rally::RallyPoints;
 use super::settings::{Settings, own_params};
 use super::telemetry::{MissionProgress, Telemetry};
-use crate::control::{AirframeModel, ControllerKind, Setpoint, Tuning};
+use crate::control::{AirframeModel, ControlTarget, ControllerKind, Setpoint, Tuning};
 use crate::hal::{MotorCommand, ROTOR_COUNT, SensorFrame, TimeUs};
 use nalgebra::Vector3;
 
@@ -98,7 +98,10 @@ impl Vehicle {
     /// A vehicle on the ground, disarmed, in Hold; home is set from its first sensor frame.
     pub fn new(cfg: VehicleConfig) -> Self {
         let params = Params::new(
-            own_params(cfg.system_id),
+            own_params(
+                cfg.system_id,
+                crate::control::hover_thrust(&cfg.model, &cfg.tuning),
+            ),
             cfg.tuning,
             cfg.host_params.clone(),
         );
@@ -248,13 +251,17 @@ impl Vehicle {
     }
 
     fn fly(&mut self, now: TimeUs) -> MotorCommand {
-        let Some(sp) = self.guide(now) else {
+        let Some(target) = self.guide(now) else {
             return MotorCommand::OFF;
         };
-        self.last_setpoint = Some(sp);
+        // an attitude leaves no position setpoint: what follows it starts where the vehicle is
+        self.last_setpoint = match target {
+            ControlTarget::Trajectory(sp) => Some(sp),
+            ControlTarget::Attitude(_) => None,
+        };
         let frame = self.frame;
         match self.power.controller() {
-            Some(c) => c.update(&frame, &sp),
+            Some(c) => c.track(&frame, &target),
             None => self.hold_speed(IDLE_SPEED),
         }
     }

@@ -45,7 +45,7 @@ impl Vehicle {
                 true
             }
             FlightMode::Mission => !self.mission.is_empty(),
-            FlightMode::Offboard => self.offboard.last().is_some_and(|sp| self.wants_air(sp)),
+            FlightMode::Offboard => self.offboard_wants_air(),
             _ => false,
         };
         if takes_off {

@@ -82,6 +82,7 @@ impl Vehicle {
             }
             C::Setpoint(sp) => self.offboard_setpoint(sp, now),
             C::ManualControl(s) => self.manual_control(s, now),
+            C::AttitudeSetpoint(cmd) => self.offboard_attitude(cmd, now),
             C::ReadParams(q) => self.read_params(q),
             C::SetParam {
                 name,

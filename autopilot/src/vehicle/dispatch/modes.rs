@@ -118,7 +118,7 @@ impl Vehicle {
             FlightMode::Offboard => {
                 if !self.offboard.fresh(now, self.settings.offboard_loss) {
                     return Response::Denied(
-                        "Offboard denied: no setpoint received (send SET_POSITION_TARGET first)"
+                        "Offboard denied: no setpoint received (send SET_POSITION_TARGET or SET_ATTITUDE_TARGET first)"
                             .into(),
                     );
                 }
@@ -126,11 +126,7 @@ impl Vehicle {
                 self.alarms.clear_failsafe();
                 if flying {
                     self.guide = Guide::Offboard;
-                } else if self
-                    .offboard
-                    .last()
-                    .is_some_and(|sp| self.power.armed() && self.wants_air(sp))
-                {
+                } else if self.power.armed() && self.offboard_wants_air() {
                     self.power.spin_up_if_armed(now);
                 }
             }

@@ -1,11 +1,12 @@
-//! The offboard setpoint stream (SET_POSITION_TARGET_*): each setpoint checked against what
-//! the vehicle flies, then stored; in Offboard a setpoint that asks to climb starts the
-//! take-off, as PX4 does.
+//! The offboard setpoint stream (SET_POSITION_TARGET_*, SET_ATTITUDE_TARGET): each setpoint
+//! checked against what the vehicle flies, then stored; in Offboard a setpoint that asks to
+//! climb starts the take-off, as PX4 does.
 
+use crate::control::AttitudeCommand;
 use crate::hal::TimeUs;
 use crate::vehicle::command::{OffboardSetpoint, Response};
 use crate::vehicle::mode::FlightMode;
-use crate::vehicle::offboard::invalid_field;
+use crate::vehicle::offboard::{invalid_attitude, invalid_field};
 use crate::vehicle::power::Motors;
 use crate::vehicle::state::Vehicle;
 
@@ -79,11 +80,37 @@ impl Vehicle {
         Response::Accepted
     }
 
+    /// One offboard attitude or body-rate setpoint: refused saying why if its thrust or
+    /// rates cannot be flown; in Offboard, a thrust above hover on the ground takes off.
+    pub(super) fn offboard_attitude(&mut self, cmd: AttitudeCommand, now: TimeUs) -> Response {
+        if let Some(why) = invalid_attitude(&cmd) {
+            return Response::Denied(format!("Offboard setpoint rejected: {why}"));
+        }
+        self.offboard.receive_attitude(cmd, now);
+        if self.mode == FlightMode::Offboard
+            && self.power.motors() == Motors::Idle
+            && self.offboard_wants_air()
+        {
+            self.power.spin_up_if_armed(now);
+        }
+        Response::Accepted
+    }
+
     /// Whether a setpoint asks the vehicle on the ground to climb (30 cm above it, or
     /// upwards faster than 0.1 m/s).
     pub(super) fn wants_air(&self, sp: &OffboardSetpoint) -> bool {
         sp.position
             .is_some_and(|p| p.z < self.frame.position.z - 0.3)
             || sp.velocity.is_some_and(|v| v.z < -0.1)
+    }
+
+    /// Whether the last offboard setpoint asks the vehicle on the ground to climb: a
+    /// trajectory as [`Vehicle::wants_air`] judges it, an attitude by a thrust above
+    /// MPC_THR_HOVER.
+    pub(super) fn offboard_wants_air(&self) -> bool {
+        if let Some(c) = self.offboard.last_attitude() {
+            return c.thrust > self.settings.thr_hover;
+        }
+        self.offboard.last().is_some_and(|sp| self.wants_air(sp))
     }
 }
