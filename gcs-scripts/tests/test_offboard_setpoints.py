@@ -23,7 +23,7 @@ from x4sitl import sitl  # noqa: E402
 
 SPEED = 2
 # the System's own mavsdk_server gRPC port, away from MAVSDK's default and the other tests'
-GRPC_BASE = 52000
+GRPC_BASE = 53000
 
 
 def _fly(url: str, tmp_path: pathlib.Path, timeout: float) -> dict:
