@@ -6,6 +6,7 @@ user would write them, measuring what that user would see.
     gcs-scripts/.venv/bin/python gcs-scripts/px4_flights.py takeoff-goto udpin://127.0.0.1:14540 out.json
     gcs-scripts/.venv/bin/python gcs-scripts/px4_flights.py mission udpin://127.0.0.1:14540 out.json
     gcs-scripts/.venv/bin/python gcs-scripts/px4_flights.py orbit udpin://127.0.0.1:14540 out.json
+    gcs-scripts/.venv/bin/python gcs-scripts/px4_flights.py follow udpin://127.0.0.1:14540 out.json
 
 `takeoff-goto`: `set_takeoff_altitude(10)`, `takeoff()`: when 10 m is reached and the climb
 rate; then `land()`, and after the disarm a new `takeoff()` with a `goto_location` 200 m north
@@ -15,7 +16,11 @@ the vehicle ends. `mission`: a mission of 3 waypoints at
 MPC_XY_VEL_MAX at 8 m/s to see the clamp's warning, then flown at the default limit; measures
 the speeds flown, the modes seen, the landing and the disarm. `orbit`: take-off to 10 m, then
 `do_orbit` of 10 m at 2 m/s round a centre 10 m east, front to the centre: the mode, the
-radius error, the speed and the heading over 40 s of circling, then `land()`.
+radius error, the speed and the heading over 40 s of circling, then `land()`. `follow`:
+take-off to 10 m, `follow_me.set_config` (8 m, 10 m up, 90 deg: on the target's right),
+`start()`, then a target walking north at 1 m/s for 45 s sent with `set_target_location`
+at 5 Hz: the mode, the parameters the vehicle holds, and after 20 s of settling the distance
+and the angle round the target, the height and the speed; then `stop()` and `land()`.
 
 Times are the vehicle's own (HIGHRES_IMU's timestamp), so `--speed K` changes nothing. The
 result goes to the JSON file as soon as each step is measured, so a run that fails halfway
@@ -32,6 +37,8 @@ import time
 
 from mavsdk_grpc import System
 from mavsdk_grpc.action import OrbitYawBehavior
+from mavsdk_grpc.follow_me import Config as FollowConfig
+from mavsdk_grpc.follow_me import FollowMeError, TargetLocation
 from mavsdk_grpc.mission import MissionItem, MissionPlan
 
 A = 6378137.0
@@ -327,14 +334,29 @@ def bearing(lat1, lon1, lat2, lon2) -> float:
     return math.degrees(math.atan2(east, north))
 
 
-async def orbit(url: str, grpc_port: int, out: str) -> dict:
-    r: dict = {}
+async def hovering_at_10_m(url: str, grpc_port: int) -> tuple:
+    """Connects, takes off to 10 m and waits for Hold after the take-off."""
     drone, w = await connect(url, grpc_port)
     await drone.action.set_takeoff_altitude(10.0)
     await drone.action.arm()
     await drone.action.takeoff()
     await w.until("10 m", 30.0, lambda: w.pos.relative_altitude_m >= 9.9)
     await w.until("Hold after the take-off", 10.0, lambda: w.mode == "HOLD")
+    return drone, w
+
+
+async def land_and_report(drone: System, w: Watch, r: dict, out: str):
+    """Lands, waits for the disarm, and saves the result with every STATUSTEXT seen."""
+    await drone.action.land()
+    await w.until("disarmed after landing", 90.0, lambda: w.armed is False)
+    r["landed"] = True
+    r["texts"] = w.texts
+    save(out, r)
+
+
+async def orbit(url: str, grpc_port: int, out: str) -> dict:
+    r: dict = {}
+    drone, w = await hovering_at_10_m(url, grpc_port)
     p = w.pos
     # the centre 10 m east: the vehicle starts on the circle's west point
     clat, clon = offset(p.latitude_deg, p.longitude_deg, 0.0, 10.0)
@@ -380,11 +402,84 @@ async def orbit(url: str, grpc_port: int, out: str) -> dict:
     r["heading_error_max_deg"] = max(abs(h) for h in headings) if headings else None
     r["mode_at_end"] = w.mode
     save(out, r)
-    await drone.action.land()
-    await w.until("disarmed after landing", 90.0, lambda: w.armed is False)
-    r["landed"] = True
-    r["texts"] = w.texts
+    await land_and_report(drone, w, r, out)
+    return r
+
+
+async def follow(url: str, grpc_port: int, out: str) -> dict:
+    r: dict = {}
+    drone, w = await hovering_at_10_m(url, grpc_port)
+    await drone.follow_me.set_config(FollowConfig(
+        follow_height_m=10.0, follow_distance_m=8.0, responsiveness=0.1,
+        altitude_mode=FollowConfig.FollowAltitudeMode.CONSTANT, max_tangential_vel_m_s=5.0,
+        follow_angle_deg=90.0))
+    r["params"] = {n: await drone.param.get_param_float(n)
+                   for n in ("FLW_TGT_DST", "FLW_TGT_HT", "FLW_TGT_FA", "FLW_TGT_MAX_VEL",
+                             "FLW_TGT_RS")}
+    r["params"]["FLW_TGT_ALT_M"] = await drone.param.get_param_int("FLW_TGT_ALT_M")
     save(out, r)
+    p = w.pos
+    home_alt = p.absolute_altitude_m - p.relative_altitude_m
+    # the walker starts 10 m west and 5 m south of the vehicle, on the ground at home's height
+    lat0, lon0 = offset(p.latitude_deg, p.longitude_deg, -5.0, -10.0)
+    speed = 1.0
+
+    def walker(t: float):
+        return offset(lat0, lon0, speed * t, 0.0)
+
+    await drone.follow_me.start()
+    r["started"] = True
+    t0 = w.t
+    try:
+        await w.until("FollowMe mode", 5.0, lambda: w.mode == "FOLLOW_ME")
+    except TimeoutError:
+        pass
+    r["mode_in_follow"] = w.mode
+    save(out, r)
+    samples = []  # (t since start, distance, angle from the target's right, rel alt, speed)
+    log_from = len(w.log)
+    while w.t - t0 < 45.0:
+        lat, lon = walker(w.t - t0)
+        try:
+            await drone.follow_me.set_target_location(
+                TargetLocation(lat, lon, home_alt, speed, 0.0, 0.0))
+        except FollowMeError as e:
+            # NOT_ACTIVE until MAVSDK has seen a heartbeat in the mode
+            r.setdefault("target_errors", []).append(str(e))
+        await w.sleep(0.2)
+    track = []  # once a second: (t since start, north, east of the target, rel alt)
+    for (t, alt, g, la, lo, _aa) in w.log[log_from:]:
+        tla, tlo = walker(t - t0)
+        n, e = north_east(tla, tlo, la, lo)
+        if not track or t - t0 >= track[-1][0] + 1.0:
+            track.append((round(t - t0, 2), round(n, 2), round(e, 2), round(alt, 2)))
+        if t - t0 < 25.0 or t - t0 > 45.0:
+            continue
+        # to the right of a target walking north is east of it: 90 deg from north
+        angle = math.degrees(math.atan2(e, n)) - 90.0
+        samples.append((t - t0, math.hypot(n, e), angle, alt, g))
+    r["track"] = track
+    r["samples"] = len(samples)
+    if samples:
+        errors = [d - 8.0 for (_, d, *_r) in samples]
+        r["distance_mean_m"] = sum(d for (_, d, *_r) in samples) / len(samples)
+        r["distance_max_error_m"] = max(abs(x) for x in errors)
+        r["distance_rms_error_m"] = math.sqrt(sum(x * x for x in errors) / len(errors))
+        r["angle_max_error_deg"] = max(abs(a) for (_, _, a, *_r) in samples)
+        r["rel_alt_min_m"] = min(a for (_, _, _, a, _g) in samples)
+        r["rel_alt_max_m"] = max(a for (_, _, _, a, _g) in samples)
+        speeds = sorted(g for (*_r, g) in samples)
+        r["speed_median_m_s"] = speeds[len(speeds) // 2]
+    r["mode_at_end"] = w.mode
+    save(out, r)
+    await drone.follow_me.stop()
+    try:
+        await w.until("Hold after stop()", 5.0, lambda: w.mode == "HOLD")
+    except TimeoutError:
+        pass
+    r["mode_after_stop"] = w.mode
+    save(out, r)
+    await land_and_report(drone, w, r, out)
     return r
 
 
@@ -408,4 +503,4 @@ def run(flights: dict):
 
 
 if __name__ == "__main__":
-    run({"takeoff-goto": takeoff_goto, "mission": mission, "orbit": orbit})
+    run({"takeoff-goto": takeoff_goto, "mission": mission, "orbit": orbit, "follow": follow})

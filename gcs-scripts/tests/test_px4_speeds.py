@@ -29,7 +29,8 @@ GRPC_BASE = 51000
 
 
 def _fly(kind: str, url: str, tmp_path: pathlib.Path, timeout: float) -> dict:
-    grpc = GRPC_BASE + (os.getpid() % 300) * 3 + ["takeoff-goto", "mission", "orbit"].index(kind)
+    kinds = ["takeoff-goto", "mission", "orbit", "follow"]
+    grpc = GRPC_BASE + (os.getpid() % 300) * len(kinds) + kinds.index(kind)
     return fly("px4_flights.py", kind, url, tmp_path, timeout, grpc)
 
 

@@ -11,10 +11,14 @@ use super::frames::command_header;
 use super::mav_cmd::{LinkCommand, translate_command};
 use super::outbound::AUTOPILOT_COMPONENT;
 use super::setpoints::{SenderClock, attitude_setpoint, global_setpoint, local_setpoint};
-use crate::vehicle::{MissionItem, ParamQuery, Sticks, TangentPlane, Telemetry, VehicleCommand};
+use crate::vehicle::{
+    Geodetic, MissionItem, ParamQuery, Sticks, TangentPlane, TargetPosition, Telemetry,
+    VehicleCommand,
+};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
 use mavlink::{MavlinkReader, Message};
+use nalgebra::Vector3;
 
 /// Most frames read from one datagram: a datagram holds a handful at most, and the bound
 /// guards against a decoder that would keep returning without consuming.
@@ -36,7 +40,7 @@ pub enum Decoded {
 
 /// Ids of the messages the vehicle acts on (setpoints, sticks, parameters, mission transfer): a parse
 /// failure of one of these is reported, of anything else only skipped.
-const ACTED_ON: [u32; 15] = [84, 86, 23, 20, 21, 39, 40, 41, 43, 44, 45, 47, 51, 69, 73];
+const ACTED_ON: [u32; 16] = [84, 86, 23, 20, 21, 39, 40, 41, 43, 44, 45, 47, 51, 69, 73, 144];
 
 /// One frame of a datagram from a sender other than ourselves.
 #[derive(Debug, Clone, PartialEq)]
@@ -197,6 +201,24 @@ pub fn from_int(v: i32, frame: u8) -> f32 {
     (f64::from(v) * scale) as f32
 }
 
+/// A FOLLOW_TARGET's position and velocity. Its velocity is used whenever every component
+/// is a number, as PX4 does (est_capabilities is not read: MAVSDK sets only its position bit
+/// while sending the velocity it is given).
+fn target_position(f: &mav::FOLLOW_TARGET_DATA) -> TargetPosition {
+    let v = f.vel.map(f64::from);
+    TargetPosition {
+        at: Geodetic {
+            lat_deg: f64::from(f.lat) * 1e-7,
+            lon_deg: f64::from(f.lon) * 1e-7,
+            alt_m: f64::from(f.alt),
+        },
+        velocity: v
+            .iter()
+            .all(|c| c.is_finite())
+            .then(|| Vector3::new(v[0], v[1], v[2])),
+    }
+}
+
 /// Translates `msg`, from a sender whose stamps run on `clock`, for a vehicle whose latest
 /// state is `t` (local-frame setpoints and relative altitudes need it).
 pub fn translate(
@@ -227,6 +249,10 @@ pub fn translate(
             Ok(cmd) => Inbound::Vehicle(VehicleCommand::AttitudeSetpoint(cmd), ReplyKind::Silent),
             Err(why) => Inbound::Notice(why),
         },
+        M::FOLLOW_TARGET(f) => Inbound::Vehicle(
+            VehicleCommand::FollowTargetFix(target_position(f)),
+            ReplyKind::Silent,
+        ),
         M::PARAM_REQUEST_READ(p) => {
             let q = if p.param_index >= 0 {
                 ParamQuery::Index(p.param_index as u16)

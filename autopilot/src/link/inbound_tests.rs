@@ -520,3 +520,39 @@ fn each_mission_type_lists_and_clears_its_own_store() {
         Inbound::Link(LinkCommand::MissionAck { mission_type: 255 })
     );
 }
+
+#[test]
+fn follow_target_carries_the_fix_and_its_velocity_only_when_every_component_is_a_number() {
+    let plane = TangentPlane::default();
+    let msg = |vel: [f32; 3]| {
+        MavMessage::FOLLOW_TARGET(mav::FOLLOW_TARGET_DATA {
+            timestamp: 1234,
+            custom_state: 0,
+            lat: 473_977_420,
+            lon: 85_455_940,
+            alt: 488.5,
+            vel,
+            acc: [f32::NAN; 3],
+            attitude_q: [1.0, f32::NAN, f32::NAN, f32::NAN],
+            rates: [f32::NAN; 3],
+            position_cov: [f32::NAN; 3],
+            // MAVSDK sets only the position bit, and sends its velocity all the same
+            est_capabilities: 1,
+        })
+    };
+    let Inbound::Vehicle(VehicleCommand::FollowTargetFix(f), ReplyKind::Silent) =
+        translate(&msg([1.0, 0.5, 0.0]), SenderClock::Own, &tel(), &plane)
+    else {
+        panic!("not a fix");
+    };
+    assert!((f.at.lat_deg - 47.397742).abs() < 1e-9);
+    assert!((f.at.lon_deg - 8.545594).abs() < 1e-9);
+    assert_eq!(f.at.alt_m, 488.5);
+    assert_eq!(f.velocity, Some(Vector3::new(1.0, 0.5, 0.0)));
+    let Inbound::Vehicle(VehicleCommand::FollowTargetFix(f), _) =
+        translate(&msg([1.0, f32::NAN, 0.0]), SenderClock::Own, &tel(), &plane)
+    else {
+        panic!("not a fix");
+    };
+    assert_eq!(f.velocity, None);
+}

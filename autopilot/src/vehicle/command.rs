@@ -40,6 +40,15 @@ pub struct OffboardSetpoint {
     pub sampled_at: Option<crate::hal::TimeUs>,
 }
 
+/// A target's position and velocity as FOLLOW_TARGET gives them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TargetPosition {
+    /// Latitude and longitude (deg), altitude AMSL (m).
+    pub at: Geodetic,
+    /// Velocity north, east, down, m/s (None: not every component a number).
+    pub velocity: Option<Vector3<f64>>,
+}
+
 /// Which parameters a read asks for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamQuery {
@@ -97,6 +106,8 @@ pub enum VehicleCommand {
         /// The orbit's altitude.
         altitude: Option<Altitude>,
     },
+    /// A FOLLOW_TARGET fix of the target Follow Target follows (ignored in other modes).
+    FollowTargetFix(TargetPosition),
     /// Change the cruise speed of this flight, m/s.
     ChangeSpeed(f64),
     /// Move home: to the current position (None) or a geodetic point.

@@ -2,6 +2,7 @@
 //! descent with touchdown detection, RTL's stages, mission items and offboard setpoints.
 
 use super::command::{Severity, VehicleEvent};
+use super::follow_target::FollowTarget;
 use super::leg::Leg;
 use super::manual::ManualFlight;
 use super::mission::{
@@ -68,8 +69,10 @@ pub(super) enum AfterClimb {
     },
 }
 
-/// The guidance state of the current mode.
+/// The guidance state of the current mode. A plain copyable value, whatever its size (a
+/// follow carries its target estimator): one copy a tick costs nothing beside the controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub(super) enum Guide {
     /// On the ground, nothing to fly.
     Ground,
@@ -101,6 +104,8 @@ pub(super) enum Guide {
     Orbit(Orbit),
     /// Flying the sticks (Position, Altitude).
     Manual(ManualFlight),
+    /// Following a target (Follow Target mode).
+    Follow(FollowTarget),
 }
 
 impl Guide {
@@ -215,6 +220,13 @@ impl Vehicle {
                     return None;
                 }
                 self.guide = Guide::Manual(m);
+                Some(sp)
+            }
+            Guide::Follow(mut follow) => {
+                let (cfg, lim) = (self.settings.follow, self.settings.follow_limits());
+                let home_z = self.origins.home().z;
+                let sp = follow.sample(now, self.frame.position, home_z, &cfg, &lim);
+                self.guide = Guide::Follow(follow);
                 Some(sp)
             }
         }

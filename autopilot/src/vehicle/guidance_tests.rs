@@ -586,3 +586,74 @@ fn an_orbit_whose_circle_passes_through_the_vehicle_starts_circling_at_once() {
     let d = (s.pos - Vector3::new(0.0, 10.0, s.pos.z)).xy().norm();
     assert!((d - 10.0).abs() < 1e-6, "{d} m from the centre");
 }
+
+/// A FOLLOW_TARGET fix of a target `north`, `east` m from home on the ground, walking at
+/// `vel` (NED, m/s), as MAVSDK's follow_me sends it.
+fn target_fix(s: &Sim, north: f64, east: f64, vel: Vector3<f64>) -> VehicleCommand {
+    VehicleCommand::FollowTargetFix(crate::vehicle::command::TargetPosition {
+        at: s.at(north, east, 0.0),
+        velocity: Some(vel),
+    })
+}
+
+#[test]
+fn follow_target_keeps_8_m_to_the_right_of_a_target_walking_north_at_1_m_s() {
+    let mut s = hovering(10.0);
+    s.set("FLW_TGT_DST", 8.0);
+    s.set("FLW_TGT_HT", 10.0);
+    s.set("FLW_TGT_FA", 90.0);
+    s.ok(VehicleCommand::SetMode(FlightMode::FollowTarget));
+    assert_eq!(
+        s.v.mode.custom_mode(),
+        (4 << 16) | (8 << 24),
+        "PX4's AUTO.FOLLOW_TARGET"
+    );
+    // the walker starts 10 m west and 5 m south of the vehicle, fixes at 5 Hz
+    let vel = Vector3::new(1.0, 0.0, 0.0);
+    let start = (-5.0, -10.0);
+    let (mut worst_d, mut worst_a, mut n) = (0.0_f64, 0.0_f64, 0);
+    let (mut next_fix, mut jerk) = (0.0, 0.0_f64);
+    let t0 = s.t.as_secs_f64();
+    for _ in 0..60_000 {
+        let e = s.t.as_secs_f64() - t0;
+        let (north, east) = (start.0 + e, start.1);
+        if e >= next_fix {
+            let c = target_fix(&s, north, east, vel);
+            s.ok(c);
+            next_fix += 0.2;
+        }
+        let a0 = s.v.last_setpoint.map(|sp| sp.acceleration);
+        s.step();
+        if let (Some(a0), Some(sp)) = (a0, s.v.last_setpoint) {
+            jerk = jerk.max((sp.acceleration - a0).norm() / DT);
+        }
+        if e > 30.0 {
+            let off = s.pos.xy() - nalgebra::Vector2::new(north, east);
+            worst_d = worst_d.max((off.norm() - 8.0).abs());
+            // to the right of a target walking north: east of it
+            worst_a = worst_a.max((off.y.atan2(off.x) - std::f64::consts::FRAC_PI_2).abs());
+            n += 1;
+        }
+    }
+    assert!(n > 20_000);
+    // a continuous acceleration: MPC_JERK_AUTO at most
+    assert!(jerk <= 4.0 + 1e-6, "jerk {jerk} m/s³");
+    assert!(worst_d < 0.1, "distance off by {worst_d} m");
+    assert!(
+        worst_a.to_degrees() < 1.0,
+        "angle off by {} deg",
+        worst_a.to_degrees()
+    );
+    assert!((s.height() - 10.0).abs() < 1e-6, "{} m up", s.height());
+    assert!((s.vel.xy() - vel.xy()).norm() < 0.05, "{}", s.vel);
+    let st = s.v.follow_status(s.t).expect("following");
+    assert!(!st.stale);
+    // the fixes stop: 3 s later the target's estimate stands still, and so does the vehicle
+    s.run(10.0, |_| {});
+    assert!(s.v.follow_status(s.t).unwrap().stale);
+    assert!(s.vel.norm() < 0.05, "still moving at {} m/s", s.vel.norm());
+    assert_eq!(s.v.mode, FlightMode::FollowTarget, "PX4 stays in the mode");
+    // Hold (MAVSDK's stop()) ends it where it is
+    s.ok(VehicleCommand::Hold);
+    assert!(s.v.follow_status(s.t).is_none());
+}

@@ -18,6 +18,7 @@ mod command;
 mod dispatch;
 pub use dispatch::{MAX_CLIMB, MAX_SPEED};
 mod failsafe;
+mod follow_target;
 mod geo;
 mod geofence;
 mod guidance;
@@ -38,10 +39,11 @@ mod telemetry;
 mod tuning_params;
 
 pub use command::{
-    Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, VehicleCommand,
-    VehicleEvent,
+    Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, TargetPosition,
+    VehicleCommand, VehicleEvent,
 };
 pub use failsafe::{LinkLossAction, PeerKind};
+pub use follow_target::FollowStatus;
 pub use geo::{Geodetic, TangentPlane};
 pub use geofence::{
     FENCE_CIRCLE_EXCLUSION, FENCE_CIRCLE_INCLUSION, FENCE_POLYGON_EXCLUSION,

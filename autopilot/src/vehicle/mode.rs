@@ -39,6 +39,9 @@ pub enum FlightMode {
     /// ALTCTL: the sticks tilt the vehicle (MPC_MAN_TILT_MAX) and the throttle stick is the
     /// climb rate; centred throttle holds the altitude, nothing holds the position.
     Altitude,
+    /// AUTO.FOLLOW_TARGET: keep FLW_TGT_DST from a target a ground station streams
+    /// (FOLLOW_TARGET). MAVSDK reports it as FollowMe, pymavlink as FOLLOWME.
+    FollowTarget,
 }
 
 impl FlightMode {
@@ -54,6 +57,7 @@ impl FlightMode {
             FlightMode::Orbit => (PX4_MAIN_POSCTL, 1),
             FlightMode::Position => (PX4_MAIN_POSCTL, 0),
             FlightMode::Altitude => (PX4_MAIN_ALTCTL, 0),
+            FlightMode::FollowTarget => (PX4_MAIN_AUTO, 8),
         }
     }
 
@@ -76,6 +80,7 @@ impl FlightMode {
             (PX4_MAIN_POSCTL, 1) => Some(FlightMode::Orbit),
             (PX4_MAIN_POSCTL, 0) => Some(FlightMode::Position),
             (PX4_MAIN_ALTCTL, _) => Some(FlightMode::Altitude),
+            (PX4_MAIN_AUTO, 8) => Some(FlightMode::FollowTarget),
             _ => None,
         }
     }
@@ -92,6 +97,7 @@ impl FlightMode {
             FlightMode::Orbit => "ORBIT",
             FlightMode::Position => "POSCTL",
             FlightMode::Altitude => "ALTCTL",
+            FlightMode::FollowTarget => "FOLLOWME",
         }
     }
 
@@ -167,6 +173,8 @@ mod tests {
         // PX4 main modes POSCTL (3) and ALTCTL (2), sub mode 0
         assert_eq!(FlightMode::Position.custom_mode(), 196_608);
         assert_eq!(FlightMode::Altitude.custom_mode(), 131_072);
+        // PX4 main mode AUTO (4), sub mode FOLLOW_TARGET (8)
+        assert_eq!(FlightMode::FollowTarget.custom_mode(), 134_479_872);
         for m in [
             FlightMode::Hold,
             FlightMode::Takeoff,
@@ -177,6 +185,7 @@ mod tests {
             FlightMode::Orbit,
             FlightMode::Position,
             FlightMode::Altitude,
+            FlightMode::FollowTarget,
         ] {
             let (a, b) = m.px4();
             assert_eq!(FlightMode::from_px4(a, b), Some(m));

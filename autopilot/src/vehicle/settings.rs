@@ -7,6 +7,7 @@
 //! needs tilt (g·tan 27° ≈ 5 m/s² with nothing left for drag or the wind), so MPC_ACC_HOR
 //! stops at 4 m/s² where PX4 allows 15; the README's table gives each figure and why.
 
+use super::follow_target::{FollowAltitude, FollowConfig, FollowLimits};
 use super::leg::LegLimits;
 use super::manual::ManualLimits;
 use super::orbit::{OrbitSettings, OrbitYaw};
@@ -107,6 +108,8 @@ pub struct Settings {
     pub rcl_except: u32,
     /// MPC_THR_HOVER: the normalised thrust that holds the weight level, 0..1.
     pub thr_hover: f64,
+    /// FLW_TGT_*: how Follow Target follows.
+    pub follow: FollowConfig,
 }
 
 /// The vehicle's own parameter definitions with their defaults, for system id `sysid` and
@@ -176,6 +179,14 @@ pub fn own_params(sysid: u8, hover: f64) -> Vec<ParamDef> {
         // PX4's name and range; its default (0.5) is a guess a hover-thrust estimator
         // corrects in flight, here it is what the rotor model gives: (Ω_hover / Ω_max)²
         ParamDef::real("MPC_THR_HOVER", hover, 0.1, 0.8),
+        // Follow Target (follow_target.rs): PX4's names, defaults and ranges (where PX4 sets
+        // no top, 1000 m)
+        ParamDef::real("FLW_TGT_HT", 8.0, 8.0, 1000.0),
+        ParamDef::real("FLW_TGT_DST", 8.0, 1.0, 1000.0),
+        ParamDef::real("FLW_TGT_FA", 180.0, -180.0, 180.0),
+        ParamDef::int("FLW_TGT_ALT_M", 0, 0, 2),
+        ParamDef::real("FLW_TGT_MAX_VEL", 5.0, 0.0, 20.0),
+        ParamDef::real("FLW_TGT_RS", 0.1, 0.0, 1.0),
     ]
 }
 
@@ -218,6 +229,18 @@ impl Settings {
             expo_z: self.expo_z,
             expo_yaw: self.expo_yaw,
             gravity,
+        }
+    }
+
+    /// How Follow Target's reference may close on the follow point.
+    pub fn follow_limits(&self) -> FollowLimits {
+        FollowLimits {
+            speed_xy: self.cruise,
+            speed_up: self.climb,
+            speed_down: self.descent,
+            accel_xy: self.acc_hor,
+            accel_z: self.acc_up.min(self.acc_down),
+            jerk: self.jerk,
         }
     }
 
@@ -275,6 +298,14 @@ impl Settings {
             rcl_action: v("NAV_RCL_ACT", 2.0),
             rcl_except: v("COM_RCL_EXCEPT", 4.0).clamp(0.0, 31.0) as u32,
             thr_hover: v("MPC_THR_HOVER", 0.5),
+            follow: FollowConfig {
+                distance: v("FLW_TGT_DST", 8.0),
+                height: v("FLW_TGT_HT", 8.0),
+                angle: v("FLW_TGT_FA", 180.0).to_radians(),
+                altitude: FollowAltitude::from_param(v("FLW_TGT_ALT_M", 0.0)),
+                max_tangential: v("FLW_TGT_MAX_VEL", 5.0),
+                responsiveness: v("FLW_TGT_RS", 0.1),
+            },
         }
     }
 }

@@ -19,7 +19,7 @@ impl Vehicle {
         if !force
             && matches!(
                 self.mode,
-                FlightMode::Land | FlightMode::Rtl | FlightMode::Orbit
+                FlightMode::Land | FlightMode::Rtl | FlightMode::Orbit | FlightMode::FollowTarget
             )
         {
             return Response::Denied(format!(

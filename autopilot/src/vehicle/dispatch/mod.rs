@@ -9,6 +9,7 @@ mod arming;
 mod failure;
 mod fence;
 mod manual;
+mod follow_target;
 mod mission;
 mod modes;
 mod navigation;
@@ -61,6 +62,7 @@ impl Vehicle {
                 center,
                 altitude,
             } => self.orbit(radius, speed, yaw_behaviour, center, altitude, now),
+            C::FollowTargetFix(fix) => self.follow_target_fix(fix, now),
             C::ChangeSpeed(v) => self.change_speed(v),
             C::SetHome(at) => self.set_home(at),
             C::MissionStart { first } => self.start_mission(first, now),

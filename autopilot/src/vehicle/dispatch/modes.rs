@@ -115,6 +115,7 @@ impl Vehicle {
             FlightMode::Position | FlightMode::Altitude => return self.enter_manual(mode, now),
             // PX4's orbit task on its defaults (1 m radius, 1 m/s, the vehicle on its circle)
             FlightMode::Orbit => return self.orbit(None, None, None, None, None, now),
+            FlightMode::FollowTarget => return self.follow_target(now),
             FlightMode::Offboard => {
                 if !self.offboard.fresh(now, self.settings.offboard_loss) {
                     return Response::Denied(

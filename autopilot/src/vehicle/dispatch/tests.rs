@@ -308,3 +308,46 @@ fn an_orbit_on_the_ground_sets_the_mode_as_px4_does_and_arming_in_it_is_refused(
         "ORBIT",
     );
 }
+
+#[test]
+fn follow_target_on_the_ground_sets_the_mode_as_px4_does_and_bad_fixes_are_refused() {
+    use crate::vehicle::command::TargetPosition;
+    let mut v = vehicle();
+    assert_eq!(
+        v.command(
+            VehicleCommand::SetMode(FlightMode::FollowTarget),
+            TimeUs::ZERO
+        ),
+        Response::Accepted,
+        "PX4 allows any mode change while disarmed"
+    );
+    assert_eq!(v.mode, FlightMode::FollowTarget);
+    refused(
+        &mut v,
+        VehicleCommand::Arm {
+            arm: true,
+            force: false,
+        },
+        "FOLLOWME",
+    );
+    let o = v.cfg.plane.origin();
+    let fix = |lat_deg: f64, alt_m: f64| {
+        VehicleCommand::FollowTargetFix(TargetPosition {
+            at: Geodetic {
+                lat_deg,
+                lon_deg: o.lon_deg,
+                alt_m,
+            },
+            velocity: None,
+        })
+    };
+    refused(&mut v, fix(f64::NAN, o.alt_m), "latitude");
+    refused(&mut v, fix(o.lat_deg, f64::INFINITY), "altitude");
+    refused(&mut v, fix(o.lat_deg + 1.0, o.alt_m), "away");
+    // a good fix on the ground: nothing to follow yet, dropped without a word
+    assert_eq!(
+        v.command(fix(o.lat_deg, o.alt_m), TimeUs::ZERO),
+        Response::Accepted
+    );
+    assert!(v.follow_status(TimeUs::ZERO).is_none());
+}
