@@ -38,9 +38,11 @@ pub enum Decoded {
     Malformed(String),
 }
 
-/// Ids of the messages the vehicle acts on (setpoints, sticks, parameters, mission transfer): a parse
-/// failure of one of these is reported, of anything else only skipped.
-const ACTED_ON: [u32; 16] = [84, 86, 23, 20, 21, 39, 40, 41, 43, 44, 45, 47, 51, 69, 73, 144];
+/// Ids of the messages the vehicle acts on (setpoints, sticks, target fixes, parameters, mission
+/// transfer): a parse failure of one of these is reported, of anything else only skipped.
+const ACTED_ON: [u32; 16] = [
+    84, 86, 23, 20, 21, 39, 40, 41, 43, 44, 45, 47, 51, 69, 73, 144,
+];
 
 /// One frame of a datagram from a sender other than ourselves.
 #[derive(Debug, Clone, PartialEq)]

@@ -8,8 +8,8 @@
 mod arming;
 mod failure;
 mod fence;
-mod manual;
 mod follow_target;
+mod manual;
 mod mission;
 mod modes;
 mod navigation;
