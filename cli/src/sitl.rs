@@ -60,6 +60,11 @@ pub struct SitlArgs {
     /// Write a telemetry log (.tlog, readable by mavlogdump.py) per vehicle into this folder.
     #[arg(long)]
     tlog: Option<PathBuf>,
+    /// The folder of the vehicles' MAVLink FTP sandboxes: vehicle s reads and writes only
+    /// in FOLDER/vehicle-s (created at its first FTP request). Default: a folder of this
+    /// process in the temporary directory.
+    #[arg(long, value_name = "FOLDER")]
+    ftp_root: Option<PathBuf>,
     /// MAVLink 2 signing: the swarm's 32-byte secret key as 64 hex digits (e.g. `openssl rand
     /// -hex 32 > swarm.key`). Unsigned or wrongly signed messages are then dropped, every
     /// message sent is signed, and the timestamp is kept in FILE.timestamp across restarts.
@@ -295,6 +300,7 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         report_every: Duration::from_secs(5),
         tlog: args.tlog.clone(),
         signing,
+        ftp_root: args.ftp_root.clone(),
     };
     let swarm = Swarm::start(cfg, print_physics, |line| {
         println!("{line}");

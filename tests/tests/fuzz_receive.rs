@@ -33,34 +33,7 @@ use mavlink::dialects::common::MavMessage;
 use sitl_plant::harness::sitl::{SitlOptions, SitlWorld};
 use std::time::Instant;
 
-/// xorshift64*: a seeded generator, so every failure replays.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn chance(&mut self, percent: u64) -> bool {
-        self.next() % 100 < percent
-    }
-    fn bytes(&mut self, n: usize) -> Vec<u8> {
-        (0..n).map(|_| self.next() as u8).collect()
-    }
-    fn noise(&mut self, max: usize) -> Vec<u8> {
-        let n = self.below(max);
-        self.bytes(n)
-    }
-    fn noise_at_least_one(&mut self, max: usize) -> Vec<u8> {
-        let n = 1 + self.below(max);
-        self.bytes(n)
-    }
-}
+use x4_tests::Rng;
 
 /// Floats no handler may act on.
 const BAD: [f32; 10] = [

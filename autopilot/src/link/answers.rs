@@ -99,6 +99,8 @@ impl Endpoint {
         match e {
             VehicleEvent::StateChanged => {
                 self.broadcast(&super::outbound::heartbeat(&t)).await;
+                let mode = super::standard_modes::current_mode(t.mode);
+                self.broadcast(&mode).await;
                 if let Some(m) = stream(ids::EXTENDED_SYS_STATE, &t, &self.cfg.plane, 0) {
                     self.broadcast(&m).await;
                 }
@@ -142,6 +144,14 @@ impl Endpoint {
                 let t = self.tel();
                 let msg = match message {
                     ids::AUTOPILOT_VERSION => Some(autopilot_version(self.cfg.index)),
+                    300 => Some(super::handshake::protocol_version()),
+                    397 => Some(super::handshake::component_metadata(
+                        &t,
+                        self.cfg.files.general_crc,
+                    ))
+                    .filter(|_| self.cfg.files.general_crc != 0),
+                    436 => Some(super::standard_modes::current_mode(t.mode)),
+                    437 => Some(super::handshake::available_modes_monitor()),
                     _ => stream(message, &t, &self.cfg.plane, unix_now()),
                 };
                 match msg {
@@ -154,6 +164,26 @@ impl Endpoint {
                         let why =
                             format!("Message {message} cannot be requested from this vehicle");
                         self.text_to(Severity::Warning, &why, to.peer).await;
+                    }
+                }
+            }
+            LinkCommand::AvailableModes { index } => {
+                let modes: Vec<MavMessage> = match index {
+                    0 => (1..=super::standard_modes::MODE_COUNT)
+                        .filter_map(super::standard_modes::available_mode)
+                        .collect(),
+                    i => super::standard_modes::available_mode(i)
+                        .into_iter()
+                        .collect(),
+                };
+                if modes.is_empty() {
+                    self.ack(&to, 512, 2).await;
+                    let why = format!("Request message denied: no mode {index}");
+                    self.text_to(Severity::Warning, &why, to.peer).await;
+                } else {
+                    self.ack(&to, 512, 0).await;
+                    for m in modes {
+                        self.send_to(&m, to.peer).await;
                     }
                 }
             }

@@ -39,6 +39,19 @@ pub struct EndpointConfig {
     /// The formation leader's system id: whose heartbeats keep the leader-loss failsafe
     /// quiet.
     pub leader_system: u8,
+    /// The vehicle's FTP sandbox folder and the files it serves from memory.
+    pub files: Arc<VehicleFiles>,
+}
+
+/// What one vehicle serves over MAVLink FTP (both of its links alike).
+#[derive(Debug, Clone)]
+pub struct VehicleFiles {
+    /// The sandbox folder (created at the first request that needs it).
+    pub sandbox: std::path::PathBuf,
+    /// The component metadata, read-only under PX4's paths.
+    pub metadata: Arc<super::ftp::MemFiles>,
+    /// CRC32 of the general metadata file, for COMPONENT_METADATA.
+    pub general_crc: u32,
 }
 
 /// The state of one running link.
@@ -56,6 +69,7 @@ pub(super) struct Endpoint {
     pub(super) beats: HeartbeatGate,
     pub(super) requests: tokio::sync::mpsc::Sender<Request>,
     pub(super) telemetry: watch::Receiver<Telemetry>,
+    pub(super) ftp: super::ftp::FtpServer,
 }
 
 /// Runs one link until `shutdown` turns true. `sock` is bound already.
@@ -79,6 +93,10 @@ pub async fn run(
         beats: HeartbeatGate::default(),
         requests: link.requests,
         telemetry: link.telemetry,
+        ftp: super::ftp::FtpServer::new(
+            super::ftp::Sandbox::new(cfg.files.sandbox.clone()),
+            cfg.files.metadata.clone(),
+        ),
         sock,
         cfg,
     };
@@ -195,6 +213,10 @@ impl Endpoint {
             self.setup_signing(s, from).await;
             return;
         }
+        if let MavMessage::FILE_TRANSFER_PROTOCOL(f) = &msg {
+            self.file_transfer(&f.payload, from, sys).await;
+            return;
+        }
         if let MavMessage::HEARTBEAT(h) = &msg {
             if let Some(kind) = classify(h, sys, self.cfg.leader_system)
                 && self.beats.pass(kind, Instant::now())
@@ -264,6 +286,22 @@ impl Endpoint {
             }
             Inbound::MissionAck => self.transfers.download_done(from),
             Inbound::Notice(why) => self.notice(&why, from).await,
+        }
+    }
+
+    /// One FTP request: every reply (one, or the packets of a burst) goes to the asker, as
+    /// PX4 addresses them (its system, any component).
+    async fn file_transfer(&mut self, payload: &[u8; 251], from: SocketAddr, sys: u8) {
+        for p in self.ftp.handle(payload) {
+            let m = MavMessage::FILE_TRANSFER_PROTOCOL(
+                mavlink::dialects::common::FILE_TRANSFER_PROTOCOL_DATA {
+                    target_network: 0,
+                    target_system: sys,
+                    target_component: 0,
+                    payload: p,
+                },
+            );
+            self.send_to(&m, from).await;
         }
     }
 

@@ -73,6 +73,11 @@ pub enum LinkCommand {
         /// Message id.
         message: u32,
     },
+    /// REQUEST_MESSAGE of AVAILABLE_MODES: mode `index` (1-based), or every mode for 0.
+    AvailableModes {
+        /// Mode index (param2).
+        index: u8,
+    },
     /// ACK `command` with `result` at once (bad arguments, unsupported), and say `why`.
     Ack {
         /// Command id.
@@ -291,6 +296,16 @@ pub fn translate_command(c: &Cmd, t: &Telemetry, plane: &TangentPlane) -> Inboun
             ),
         },
         512 => match opt(c.p[0]) {
+            Some(435.0) => match c.p[1] {
+                i if (0.0..=255.0).contains(&i) && i.fract() == 0.0 => {
+                    Inbound::Link(LinkCommand::AvailableModes { index: i as u8 })
+                }
+                i => refuse(
+                    id,
+                    mav::MavResult::MAV_RESULT_DENIED,
+                    format!("Request message denied: mode index {i} is not a mode"),
+                ),
+            },
             Some(m) if m >= 0.0 => Inbound::Link(LinkCommand::RequestMessage {
                 command: id,
                 message: m as u32,
@@ -305,6 +320,23 @@ pub fn translate_command(c: &Cmd, t: &Telemetry, plane: &TangentPlane) -> Inboun
             command: id,
             message: 148,
         }),
+        // MAV_CMD_REQUEST_PROTOCOL_VERSION: the legacy way to ask for PROTOCOL_VERSION
+        519 => Inbound::Link(LinkCommand::RequestMessage {
+            command: id,
+            message: 300,
+        }),
+        // MAV_CMD_DO_SET_STANDARD_MODE: as DO_SET_MODE of the mode the standard one names
+        262 => match super::standard_modes::from_standard(c.p[0]) {
+            Some(m) => to_vehicle(V::SetMode(m)),
+            None => refuse(
+                id,
+                mav::MavResult::MAV_RESULT_FAILED,
+                format!(
+                    "Mode change denied: standard mode {} is not flown by this vehicle",
+                    c.p[0]
+                ),
+            ),
+        },
         other => refuse(
             id,
             mav::MavResult::MAV_RESULT_UNSUPPORTED,

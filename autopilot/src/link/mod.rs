@@ -6,8 +6,11 @@
 #![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 mod answers;
+pub mod component_metadata;
 pub mod endpoint;
 pub mod frames;
+pub mod ftp;
+pub mod handshake;
 pub mod heartbeats;
 pub mod host;
 pub mod inbound;
@@ -19,5 +22,6 @@ pub mod rates;
 pub mod serve;
 pub mod setpoints;
 pub mod signing;
+pub mod standard_modes;
 pub mod tlog;
 mod transfer;

@@ -320,9 +320,7 @@ pub fn autopilot_version(index: usize) -> MavMessage {
         *d = s;
     }
     MavMessage::AUTOPILOT_VERSION(mav::AUTOPILOT_VERSION_DATA {
-        capabilities: mav::MavProtocolCapability::from_bits_truncate(
-            1 | 2 | 4 | 8 | 16 | 128 | 256 | 8192,
-        ),
+        capabilities: super::handshake::capabilities(),
         uid: 0x5834_464F_524D_0000 | (index as u64 + 1),
         flight_sw_version: (major << 24) | (minor << 16) | (patch << 8) | 0xFF,
         middleware_sw_version: 0,

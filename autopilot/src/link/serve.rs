@@ -1,6 +1,7 @@
 //! Every vehicle's two links, bound and run until shutdown.
 
-use super::endpoint::{EndpointConfig, run};
+use super::component_metadata::default_sandbox;
+use super::endpoint::{EndpointConfig, VehicleFiles, run};
 use super::host::VehicleLink;
 use super::ports::PortPlan;
 use super::rates::LinkKind;
@@ -41,11 +42,13 @@ pub async fn serve(
     shutdown: watch::Receiver<bool>,
 ) -> std::io::Result<()> {
     let off = Arc::new(Signing::off());
-    serve_signed(plan, sockets, links, plane, tlog_dir, off, shutdown).await
+    serve_signed(plan, sockets, links, plane, tlog_dir, off, &[], shutdown).await
 }
 
-/// [`serve`] with the swarm's MAVLink 2 signing; its timestamp is saved next to the key when
-/// every link has stopped.
+/// [`serve`] with the swarm's MAVLink 2 signing (its timestamp is saved next to the key when
+/// every link has stopped) and what each vehicle serves over FTP, in `plan`'s order (a
+/// vehicle beyond `files` gets an empty sandbox of its own in the temporary directory).
+#[allow(clippy::too_many_arguments)]
 pub async fn serve_signed(
     plan: &PortPlan,
     sockets: Vec<VehicleSockets>,
@@ -53,10 +56,18 @@ pub async fn serve_signed(
     plane: TangentPlane,
     tlog_dir: Option<PathBuf>,
     signing: Arc<Signing>,
+    files: &[Arc<VehicleFiles>],
     shutdown: watch::Receiver<bool>,
 ) -> std::io::Result<()> {
     let mut tasks = JoinSet::new();
     for ((v, (api, gcs)), link) in plan.vehicles.iter().zip(sockets).zip(links) {
+        let files = files.get(v.index).cloned().unwrap_or_else(|| {
+            Arc::new(VehicleFiles {
+                sandbox: default_sandbox(v.system_id),
+                metadata: Arc::default(),
+                general_crc: 0,
+            })
+        });
         let tlog = match &tlog_dir {
             Some(dir) => Some(Tlog::create(
                 &dir.join(format!("vehicle-{}.tlog", v.system_id)),
@@ -75,6 +86,7 @@ pub async fn serve_signed(
             plane,
             signing: signing.clone(),
             leader_system: plan.leader_system,
+            files: files.clone(),
         };
         tasks.spawn(run(
             cfg(LinkKind::Api, v.api_push),

@@ -30,6 +30,7 @@ mod mode;
 mod offboard;
 mod orbit;
 mod origins;
+mod param_docs;
 mod params;
 mod power;
 mod rally;
@@ -57,6 +58,7 @@ pub use mission::{ItemFrame, MAX_MISSION_ITEMS, Mission, MissionError, MissionIt
 pub use mode::{FlightMode, LandedState};
 pub use offboard::OffboardState;
 pub use orbit::{OrbitSettings, OrbitStatus, OrbitYaw};
+pub use param_docs::{ParamDoc, param_doc};
 pub use params::{
     MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32, ParamDef, ParamEntry, ParamError, ParamKind,
     ParamOwner, Params,

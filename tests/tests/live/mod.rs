@@ -56,6 +56,7 @@ impl Live {
                     tlog: None,
                     signing: Arc::new(Signing::off()),
                     leader: None,
+                    ftp_root: None,
                 };
                 let (w, tx) = (windows.clone(), tx.clone());
                 let report = move |r| match r {

@@ -5,6 +5,8 @@
 
 use super::paced_loop::{SitlReport, run_paced};
 use super::{SitlOptions, SitlWorld};
+use autopilot::link::component_metadata::{self, default_sandbox};
+use autopilot::link::endpoint::VehicleFiles;
 use autopilot::link::host::bus;
 use autopilot::link::ports::PortPlan;
 use autopilot::link::serve::{bind, serve_signed};
@@ -37,6 +39,9 @@ pub struct SwarmConfig {
     pub signing: Arc<Signing>,
     /// The formation leader and its socket's address; `None`: no leader.
     pub leader: Option<(LeaderConfig, SocketAddr)>,
+    /// The folder holding each vehicle's FTP sandbox (`vehicle-<sysid>`); `None`: one of
+    /// this process in the temporary directory.
+    pub ftp_root: Option<PathBuf>,
 }
 
 /// Why a swarm did not start.
@@ -48,6 +53,26 @@ pub enum SwarmError {
     /// A thread or the runtime could not be started.
     #[error("starting the swarm: {0}")]
     Start(std::io::Error),
+}
+
+/// What each vehicle serves over MAVLink FTP: its sandbox, and the metadata of its
+/// parameter table as it starts.
+fn vehicle_files(world: &mut SitlWorld, cfg: &SwarmConfig) -> Vec<Arc<VehicleFiles>> {
+    cfg.plan
+        .vehicles
+        .iter()
+        .filter_map(|v| {
+            let sandbox = match &cfg.ftp_root {
+                Some(root) => root.join(format!("vehicle-{}", v.system_id)),
+                None => default_sandbox(v.system_id),
+            };
+            let (vehicle, _) = world.vehicle_mut(v.index)?;
+            Some(Arc::new(component_metadata::vehicle_files(
+                vehicle.params(),
+                sandbox,
+            )))
+        })
+        .collect()
 }
 
 /// A running swarm; [`Swarm::stop`] ends it.
@@ -89,6 +114,7 @@ impl Swarm {
             None => SitlWorld::new(&cfg.world),
         };
         let (links, host) = bus(&world.initial_telemetry());
+        let files = vehicle_files(&mut world, &cfg);
         // the leader runs on the simulation's own clock, published by the physics thread
         let clock = LeaderClock::Simulation {
             clock: host.clock(),
@@ -109,10 +135,13 @@ impl Swarm {
             cfg.tlog.clone(),
             cfg.signing.clone(),
         );
-        let server = runtime.spawn({
-            let rx = rx.clone();
-            async move { serve_signed(&plan, sockets, links, plane, tlog, signing, rx).await }
-        });
+        let server =
+            runtime.spawn({
+                let rx = rx.clone();
+                async move {
+                    serve_signed(&plan, sockets, links, plane, tlog, signing, &files, rx).await
+                }
+            });
         if let (Some((leader_cfg, _)), Some(socket)) = (cfg.leader, leader_socket) {
             let signing = cfg.signing.clone();
             let mut say = leader;

@@ -1,0 +1,554 @@
+//! What each parameter means, for a ground station's parameter editor (the component
+//! metadata's parameter file): a short and a long description, units, a group, and the
+//! meaning of each value of an enumerated parameter. PX4's parameters carry PX4's own texts,
+//! the SMDO tuning and the formation parameters (FMN_*) this project's, the simulation's
+//! (SIM_*) the host's.
+
+/// The description of one parameter.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParamDoc {
+    /// One line.
+    pub short: String,
+    /// More, or empty.
+    pub long: String,
+    /// Units as PX4 writes them (`m`, `m/s`, `s`), or empty.
+    pub units: String,
+    /// The editor's group.
+    pub group: String,
+    /// Decimal places the editor shows.
+    pub decimals: u8,
+    /// For an enumerated parameter, each value with its name.
+    pub values: Vec<(i32, String)>,
+}
+
+/// `short`, `long`, `units`, `group`, `decimals` and value names of one table row.
+type Row = (
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static str,
+    u8,
+    &'static [(i32, &'static str)],
+);
+
+const LINK_LOSS: &[(i32, &str)] = &[
+    (0, "Disabled"),
+    (1, "Hold mode"),
+    (2, "Return mode"),
+    (3, "Land mode"),
+];
+const FENCE_ACTION: &[(i32, &str)] = &[
+    (0, "None"),
+    (1, "Warning"),
+    (2, "Hold mode"),
+    (3, "Return mode"),
+    (4, "Terminate"),
+    (5, "Land mode"),
+];
+const OFFBOARD_LOSS: &[(i32, &str)] = &[
+    (0, "Position mode"),
+    (1, "Altitude mode"),
+    (2, "Manual"),
+    (3, "Return mode"),
+    (4, "Land mode"),
+    (5, "Hold mode"),
+    (6, "Terminate"),
+    (7, "Disarm"),
+];
+const ORBIT_YAW: &[(i32, &str)] = &[
+    (0, "Front to Circle Center"),
+    (1, "Hold Initial Heading"),
+    (2, "Uncontrolled"),
+    (3, "Hold Front Tangent to Circle"),
+    (4, "RC Controlled"),
+];
+const ON_OFF: &[(i32, &str)] = &[(0, "Disabled"), (1, "Enabled")];
+const DRYDEN: &[(i32, &str)] = &[(0, "Off"), (1, "Light"), (2, "Moderate"), (3, "Severe")];
+const TURB_FIELD: &[(i32, &str)] = &[
+    (0, "A stream per vehicle"),
+    (1, "One frozen field for the swarm"),
+];
+
+/// Every documented parameter with a fixed name.
+const TABLE: &[Row] = &[
+    (
+        "MIS_TAKEOFF_ALT",
+        "Take-off altitude",
+        "This is the relative altitude the system will take off to if not otherwise specified.",
+        "m",
+        "Mission",
+        1,
+        &[],
+    ),
+    (
+        "RTL_RETURN_ALT",
+        "Return mode return altitude",
+        "Default minimum altitude above destination (e.g. home, safe point, landing pattern) for return flight.",
+        "m",
+        "Return Mode",
+        1,
+        &[],
+    ),
+    (
+        "RTL_DESCEND_ALT",
+        "Return mode loiter altitude",
+        "Descend to this altitude (above destination position) after return, and wait before landing.",
+        "m",
+        "Return Mode",
+        1,
+        &[],
+    ),
+    (
+        "MPC_TKO_SPEED",
+        "Takeoff climb rate",
+        "",
+        "m/s",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_XY_CRUISE",
+        "Default horizontal velocity in autonomous modes",
+        "e.g. in Missions, RTL, Goto if the waypoint does not specify differently.",
+        "m/s",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_XY_VEL_MAX",
+        "Maximum horizontal velocity",
+        "Absolute maximum for all velocity controlled modes. Any higher value is truncated.",
+        "m/s",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_Z_VEL_MAX_UP",
+        "Maximum ascent velocity",
+        "Ascent velocity in manual modes and offboard. For auto modes, see MPC_Z_V_AUTO_UP.",
+        "m/s",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_Z_VEL_MAX_DN",
+        "Maximum descent velocity",
+        "Descent velocity in manual modes and offboard. For auto modes, see MPC_Z_V_AUTO_DN.",
+        "m/s",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_LAND_SPEED",
+        "Landing descend rate",
+        "",
+        "m/s",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_LAND_ALT1",
+        "Altitude for 1. step of slow landing (descend)",
+        "Below this altitude descending velocity gets limited to a value between MPC_Z_VEL_MAX_DN (or MPC_Z_V_AUTO_DN) and MPC_LAND_SPEED.",
+        "m",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_LAND_ALT2",
+        "Altitude for 2. step of slow landing (landing)",
+        "Below this altitude descending velocity gets limited to MPC_LAND_SPEED.",
+        "m",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_ACC_HOR",
+        "Acceleration for autonomous and for manual modes",
+        "When piloting manually, this parameter is only used in MPC_POS_MODE Acceleration based.",
+        "m/s^2",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_ACC_UP_MAX",
+        "Maximum upwards acceleration in climb rate controlled modes",
+        "",
+        "m/s^2",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_ACC_DOWN_MAX",
+        "Maximum downwards acceleration in climb rate controlled modes",
+        "",
+        "m/s^2",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_JERK_AUTO",
+        "Jerk limit in autonomous modes",
+        "Limit the maximum jerk of the vehicle (how fast the acceleration can change). A lower value leads to smoother vehicle motions but also limited agility.",
+        "m/s^3",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "NAV_ACC_RAD",
+        "Acceptance Radius",
+        "Default acceptance radius, overridden by acceptance radius of waypoint if set.",
+        "m",
+        "Mission",
+        1,
+        &[],
+    ),
+    (
+        "MAV_SYS_ID",
+        "MAVLink system ID",
+        "Takes effect at the next reboot.",
+        "",
+        "MAVLink",
+        0,
+        &[],
+    ),
+    (
+        "COM_OF_LOSS_T",
+        "Time-out for detecting offboard loss",
+        "",
+        "s",
+        "Commander",
+        2,
+        &[],
+    ),
+    (
+        "COM_DISARM_LAND",
+        "Time-out for auto disarm after landing",
+        "A non-zero, positive value specifies the time-out period in seconds after which the vehicle will be automatically disarmed in case a landing situation has been detected during this period. A zero or negative value means that automatic disarming triggered by landing detection is disabled.",
+        "s",
+        "Commander",
+        2,
+        &[],
+    ),
+    (
+        "COM_DISARM_PRFLT",
+        "Time-out for auto disarm if not taking off",
+        "A non-zero, positive value specifies the time in seconds, within which the vehicle is expected to take off after arming. In case the vehicle didn't takeoff within the timeout it disarms again. Set to zero to disable.",
+        "s",
+        "Commander",
+        2,
+        &[],
+    ),
+    (
+        "SYS_FAILURE_EN",
+        "Enable failure injection",
+        "If enabled allows MAVLink INJECT_FAILURE commands. WARNING: the failures can easily cause crashes and are to be used with caution!",
+        "",
+        "System",
+        0,
+        ON_OFF,
+    ),
+    (
+        "COM_RCL_EXCEPT",
+        "RC loss exceptions",
+        "Specify modes in which RC loss is ignored and the failsafe action not triggered (a bitmask: 0 Mission, 1 Hold, 2 Offboard).",
+        "",
+        "Commander",
+        0,
+        &[],
+    ),
+    (
+        "COM_DL_LOSS_T",
+        "GCS connection loss time threshold",
+        "After this amount of seconds without datalink, the GCS connection lost mode triggers.",
+        "s",
+        "Commander",
+        0,
+        &[],
+    ),
+    (
+        "NAV_DLL_ACT",
+        "Set GCS connection loss failsafe mode",
+        "The data link loss failsafe will only be entered after a timeout, set by COM_DL_LOSS_T in seconds.",
+        "",
+        "Commander",
+        0,
+        LINK_LOSS,
+    ),
+    (
+        "COM_OBC_LOSS_T",
+        "Timeout value for the onboard computer",
+        "After this amount of seconds without a heartbeat from the onboard computer, its loss is reported.",
+        "s",
+        "Commander",
+        1,
+        &[],
+    ),
+    (
+        "FMN_LDR_LOSS_T",
+        "Formation leader loss time threshold",
+        "After this amount of seconds without a heartbeat from the formation leader, the vehicle holds its position.",
+        "s",
+        "Formation",
+        1,
+        &[],
+    ),
+    (
+        "FMN_LDR_LAND_T",
+        "Formation leader loss landing delay",
+        "Seconds of holding after the leader loss before the vehicle lands (0: hold until the leader is back).",
+        "s",
+        "Formation",
+        1,
+        &[],
+    ),
+    (
+        "GF_MAX_HOR_DIST",
+        "Max horizontal distance in meters",
+        "Maximum horizontal distance in meters the vehicle can be from home before triggering a geofence action. Disabled if 0.",
+        "m",
+        "Geofence",
+        1,
+        &[],
+    ),
+    (
+        "GF_MAX_VER_DIST",
+        "Max vertical distance in meters",
+        "Maximum vertical distance in meters the vehicle can be from home before triggering a geofence action. Disabled if 0.",
+        "m",
+        "Geofence",
+        1,
+        &[],
+    ),
+    (
+        "GF_ACTION",
+        "Geofence violation action",
+        "Note: Setting this value to 4 enables flight termination, which will kill the vehicle on violation of the fence.",
+        "",
+        "Geofence",
+        0,
+        FENCE_ACTION,
+    ),
+    (
+        "COM_OBL_RC_ACT",
+        "Set offboard loss failsafe mode when RC is available",
+        "The offboard loss failsafe will only be entered after a timeout, set by COM_OF_LOSS_T in seconds.",
+        "",
+        "Commander",
+        0,
+        OFFBOARD_LOSS,
+    ),
+    (
+        "MC_ORBIT_RAD_MAX",
+        "Maximum radius of orbit",
+        "",
+        "m",
+        "Flight Task Orbit",
+        1,
+        &[],
+    ),
+    (
+        "MC_ORBIT_YAW_MOD",
+        "Yaw behaviour during orbit flight",
+        "",
+        "",
+        "Flight Task Orbit",
+        0,
+        ORBIT_YAW,
+    ),
+    (
+        "SIM_WIND_N",
+        "Steady wind, north",
+        "The mean wind the simulated vehicle flies in, towards north.",
+        "m/s",
+        "Simulation",
+        1,
+        &[],
+    ),
+    (
+        "SIM_WIND_E",
+        "Steady wind, east",
+        "The mean wind the simulated vehicle flies in, towards east.",
+        "m/s",
+        "Simulation",
+        1,
+        &[],
+    ),
+    (
+        "SIM_WIND_D",
+        "Steady wind, down",
+        "The mean wind the simulated vehicle flies in, downwards.",
+        "m/s",
+        "Simulation",
+        1,
+        &[],
+    ),
+    (
+        "SIM_GUST_N",
+        "Gust peak, north",
+        "The peak of the next 1 - cos gust (fired by SIM_GUST_FIRE).",
+        "m/s",
+        "Simulation",
+        1,
+        &[],
+    ),
+    (
+        "SIM_GUST_E",
+        "Gust peak, east",
+        "The peak of the next 1 - cos gust (fired by SIM_GUST_FIRE).",
+        "m/s",
+        "Simulation",
+        1,
+        &[],
+    ),
+    (
+        "SIM_GUST_D",
+        "Gust peak, down",
+        "The peak of the next 1 - cos gust (fired by SIM_GUST_FIRE).",
+        "m/s",
+        "Simulation",
+        1,
+        &[],
+    ),
+    (
+        "SIM_GUST_DUR",
+        "Gust duration",
+        "How long the next 1 - cos gust lasts.",
+        "s",
+        "Simulation",
+        1,
+        &[],
+    ),
+    (
+        "SIM_GUST_FIRE",
+        "Fire a gust",
+        "A counter: every new value fires one gust of SIM_GUST_N/E/D lasting SIM_GUST_DUR.",
+        "",
+        "Simulation",
+        0,
+        &[],
+    ),
+    (
+        "SIM_DRYDEN",
+        "Dryden turbulence",
+        "The intensity of the simulated Dryden turbulence.",
+        "",
+        "Simulation",
+        0,
+        DRYDEN,
+    ),
+    (
+        "SIM_TURB_FIELD",
+        "Turbulence field",
+        "Whether every vehicle meets turbulence of its own, or the swarm shares one frozen field.",
+        "",
+        "Simulation",
+        0,
+        TURB_FIELD,
+    ),
+];
+
+fn tuning(name: &str) -> Option<ParamDoc> {
+    let rest = name.strip_prefix("SMDO_")?;
+    let (lp, q) = rest.rsplit_once('_')?;
+    let lp = match lp {
+        "XY" => "horizontal translation",
+        "Z" => "vertical translation",
+        "TILT" => "tilt",
+        "YAW" => "yaw",
+        "ROT" => "rotor speed",
+        _ => return None,
+    };
+    let (short, long, units, decimals) = match q {
+        "TS" => (
+            format!("SMDO {lp} loop: settling time"),
+            "The 2 % settling time of the loop; setting it moves the reaching gain (_K) too.",
+            "s",
+            3,
+        ),
+        "K" => (
+            format!("SMDO {lp} loop: reaching gain"),
+            "The gain K of the sliding surface's reaching law ds/dt = -K s; setting it moves the settling time (_TS) too.",
+            "1/s",
+            3,
+        ),
+        "RHO" => (
+            format!("SMDO {lp} loop: observer switching gain"),
+            "The sliding-mode disturbance observer's switching gain.",
+            "",
+            3,
+        ),
+        "BETA" => (
+            format!("SMDO {lp} loop: observer boundary-layer slope"),
+            "The slope of the observer's boundary layer (its saturated sign function).",
+            "1/s",
+            3,
+        ),
+        "TAU" => (
+            format!("SMDO {lp} loop: observer low-pass time constant"),
+            "The time constant of the low-pass filter on the observer's estimate.",
+            "s",
+            4,
+        ),
+        _ => return None,
+    };
+    Some(ParamDoc {
+        short,
+        long: long.into(),
+        units: units.into(),
+        group: "SMDO Tuning".into(),
+        decimals,
+        values: Vec::new(),
+    })
+}
+
+/// The description of the parameter named `name`, if it has one.
+pub fn param_doc(name: &str) -> Option<ParamDoc> {
+    if let Some(d) = tuning(name) {
+        return Some(d);
+    }
+    let &(_, short, long, units, group, decimals, values) = TABLE.iter().find(|r| r.0 == name)?;
+    Some(ParamDoc {
+        short: short.into(),
+        long: long.into(),
+        units: units.into(),
+        group: group.into(),
+        decimals,
+        values: values.iter().map(|&(v, n)| (v, n.to_string())).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::settings::own_params;
+    use crate::vehicle::tuning_param_names;
+
+    #[test]
+    fn every_parameter_of_the_vehicle_is_described() {
+        let names = own_params(1)
+            .into_iter()
+            .map(|p| p.name)
+            .chain(tuning_param_names());
+        for n in names {
+            let d = param_doc(&n).unwrap_or_else(|| panic!("{n}: no description in param_docs"));
+            assert!(!d.short.is_empty() && !d.group.is_empty(), "{n}");
+        }
+        assert_eq!(param_doc("SMDO_Z_TS").unwrap().units, "s");
+        assert_eq!(param_doc("NAV_DLL_ACT").unwrap().values.len(), 4);
+        assert!(param_doc("NO_SUCH").is_none());
+    }
+}
