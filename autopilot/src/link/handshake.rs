@@ -8,7 +8,7 @@ use mav::MavProtocolCapability as C;
 use mavlink::dialects::common as mav;
 
 /// The capabilities this vehicle implements (PX4 sets these and more: no attitude targets,
-/// no actuator targets, no fence or rally storage here).
+/// no actuator targets here).
 pub fn capabilities() -> C {
     C::MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT
         | C::MAV_PROTOCOL_CAPABILITY_MISSION_INT
@@ -18,6 +18,8 @@ pub fn capabilities() -> C {
         | C::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
         | C::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
         | C::MAV_PROTOCOL_CAPABILITY_MAVLINK2
+        | C::MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+        | C::MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
 }
 
 /// PROTOCOL_VERSION as PX4 sends it: MAVLink 2.0 (200), accepting 1.0 to 2.0. The hashes
