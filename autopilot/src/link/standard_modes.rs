@@ -9,7 +9,19 @@ use mavlink::dialects::common as mav;
 
 /// Every mode a client may see, in AVAILABLE_MODES' order (index 1 first): its standard mode,
 /// its name (PX4 names only the non-standard ones), and its properties.
-const MODES: [(FlightMode, S, &str, u32); 7] = [
+const MODES: [(FlightMode, S, &str, u32); 9] = [
+    (
+        FlightMode::Position,
+        S::MAV_STANDARD_MODE_POSITION_HOLD,
+        "",
+        0,
+    ),
+    (
+        FlightMode::Altitude,
+        S::MAV_STANDARD_MODE_ALTITUDE_HOLD,
+        "",
+        0,
+    ),
     (FlightMode::Orbit, S::MAV_STANDARD_MODE_ORBIT, "", 0),
     (FlightMode::Mission, S::MAV_STANDARD_MODE_MISSION, "", 0),
     (FlightMode::Takeoff, S::MAV_STANDARD_MODE_TAKEOFF, "", 0),

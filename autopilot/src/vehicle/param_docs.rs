@@ -63,6 +63,24 @@ const ORBIT_YAW: &[(i32, &str)] = &[
     (3, "Hold Front Tangent to Circle"),
     (4, "RC Controlled"),
 ];
+const RTL_TYPE: &[(i32, &str)] = &[
+    (
+        0,
+        "Return to closest safe point (home or rally point) via direct path.",
+    ),
+    (
+        1,
+        "Return to closest safe point other than home (mission landing pattern or rally point), via direct path.",
+    ),
+    (
+        2,
+        "Return to a planned mission landing, if available, using the mission path, else return to home via the reverse mission path.",
+    ),
+    (
+        3,
+        "Return via direct path to closest destination: home, start of mission landing pattern or safe point.",
+    ),
+];
 const ON_OFF: &[(i32, &str)] = &[(0, "Disabled"), (1, "Enabled")];
 const DRYDEN: &[(i32, &str)] = &[(0, "Off"), (1, "Light"), (2, "Moderate"), (3, "Severe")];
 const TURB_FIELD: &[(i32, &str)] = &[
@@ -72,6 +90,105 @@ const TURB_FIELD: &[(i32, &str)] = &[
 
 /// Every documented parameter with a fixed name.
 const TABLE: &[Row] = &[
+    (
+        "RTL_TYPE",
+        "Return type",
+        "Return mode destination and flight path (home location, rally point, mission landing pattern, reverse mission).",
+        "",
+        "Return Mode",
+        0,
+        RTL_TYPE,
+    ),
+    (
+        "COM_RC_LOSS_T",
+        "Manual control loss timeout",
+        "The time in seconds without a new setpoint from RC or Joystick, after which the connection is considered lost.",
+        "s",
+        "Commander",
+        1,
+        &[],
+    ),
+    (
+        "NAV_RCL_ACT",
+        "Set RC loss failsafe mode",
+        "The RC loss failsafe will only be entered after a timeout, set by COM_RC_LOSS_T in seconds.",
+        "",
+        "Commander",
+        0,
+        LINK_LOSS,
+    ),
+    (
+        "MPC_VEL_MANUAL",
+        "Maximum horizontal velocity setpoint in Position mode",
+        "If velocity setpoint larger than MPC_XY_VEL_MAX is set, then the setpoint will be capped to MPC_XY_VEL_MAX.",
+        "m/s",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
+    (
+        "MPC_MAN_TILT_MAX",
+        "Maximal tilt angle in Stabilized or Altitude mode",
+        "",
+        "deg",
+        "Multicopter Position Control",
+        0,
+        &[],
+    ),
+    (
+        "MPC_MAN_Y_MAX",
+        "Max manual yaw rate for Stabilized, Altitude, Position mode",
+        "",
+        "deg/s",
+        "Multicopter Position Control",
+        0,
+        &[],
+    ),
+    (
+        "MPC_HOLD_DZ",
+        "Deadzone for sticks in manual piloted modes",
+        "Does not apply to manual throttle and direct attitude piloting by stick.",
+        "",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_XY_MAN_EXPO",
+        "Manual position control stick exponential curve sensitivity",
+        "The higher the value the less sensitivity the stick has around zero while still reaching the maximum value with full stick deflection. 0 Purely linear input curve, 1 Purely cubic input curve.",
+        "",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_Z_MAN_EXPO",
+        "Manual control stick vertical exponential curve",
+        "The higher the value the less sensitivity the stick has around zero while still reaching the maximum value with full stick deflection. 0 Purely linear input curve, 1 Purely cubic input curve.",
+        "",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_YAW_EXPO",
+        "Manual control stick yaw rotation exponential curve",
+        "The higher the value the less sensitivity the stick has around zero while still reaching the maximum value with full stick deflection. 0 Purely linear input curve, 1 Purely cubic input curve.",
+        "",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "MPC_JERK_MAX",
+        "Maximum horizontal and vertical jerk in Position/Altitude mode",
+        "Limit the maximum jerk (acceleration change) of the vehicle. A lower value leads to smoother motions but limits agility.",
+        "m/s^3",
+        "Multicopter Position Control",
+        1,
+        &[],
+    ),
     (
         "MIS_TAKEOFF_ALT",
         "Take-off altitude",
