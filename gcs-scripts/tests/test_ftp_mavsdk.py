@@ -18,7 +18,7 @@ from flight_runner import fly  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 
 # the System's own mavsdk_server gRPC port, away from MAVSDK's default and the flights'
-GRPC_BASE = 52000
+GRPC_BASE = 55000
 
 
 def test_mavsdk_ftp_lists_downloads_uploads_removes_and_stays_in_its_sandbox(tmp_path):

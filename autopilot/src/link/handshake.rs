@@ -7,14 +7,15 @@ use crate::vehicle::Telemetry;
 use mav::MavProtocolCapability as C;
 use mavlink::dialects::common as mav;
 
-/// The capabilities this vehicle implements (PX4 sets these and more: no attitude targets,
-/// no actuator targets here).
+/// The capabilities this vehicle implements (PX4 sets these and more: no actuator targets
+/// here).
 pub fn capabilities() -> C {
     C::MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT
         | C::MAV_PROTOCOL_CAPABILITY_MISSION_INT
         | C::MAV_PROTOCOL_CAPABILITY_COMMAND_INT
         | C::MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
         | C::MAV_PROTOCOL_CAPABILITY_FTP
+        | C::MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET
         | C::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
         | C::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
         | C::MAV_PROTOCOL_CAPABILITY_MAVLINK2
@@ -58,11 +59,11 @@ mod tests {
 
     #[test]
     #[allow(deprecated)]
-    fn capabilities_name_ftp_and_no_attitude_targets() {
+    fn capabilities_name_ftp_and_attitude_targets() {
         let c = capabilities();
         assert!(c.contains(C::MAV_PROTOCOL_CAPABILITY_FTP));
         assert!(c.contains(C::MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE));
-        assert!(!c.contains(C::MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET));
+        assert!(c.contains(C::MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET));
         let mav::MavMessage::PROTOCOL_VERSION(p) = protocol_version() else {
             panic!()
         };

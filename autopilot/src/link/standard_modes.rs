@@ -9,7 +9,7 @@ use mavlink::dialects::common as mav;
 
 /// Every mode a client may see, in AVAILABLE_MODES' order (index 1 first): its standard mode,
 /// its name (PX4 names only the non-standard ones), and its properties.
-const MODES: [(FlightMode, S, &str, u32); 9] = [
+const MODES: [(FlightMode, S, &str, u32); 10] = [
     (
         FlightMode::Position,
         S::MAV_STANDARD_MODE_POSITION_HOLD,
@@ -31,6 +31,12 @@ const MODES: [(FlightMode, S, &str, u32); 9] = [
         FlightMode::Hold,
         S::MAV_STANDARD_MODE_NON_STANDARD,
         "Hold",
+        0,
+    ),
+    (
+        FlightMode::FollowTarget,
+        S::MAV_STANDARD_MODE_NON_STANDARD,
+        "Follow Me",
         0,
     ),
     (

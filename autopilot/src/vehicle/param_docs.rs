@@ -81,6 +81,20 @@ const RTL_TYPE: &[(i32, &str)] = &[
         "Return via direct path to closest destination: home, start of mission landing pattern or safe point.",
     ),
 ];
+const FOLLOW_ALT: &[(i32, &str)] = &[
+    (
+        0,
+        "2D Tracking: Maintain constant altitude relative to home and track XY position only",
+    ),
+    (
+        1,
+        "2D + Terrain: Maintain constant altitude relative to terrain below and track XY position",
+    ),
+    (
+        2,
+        "3D Tracking: Track target's altitude (be aware that GPS altitude bias usually makes this useless)",
+    ),
+];
 const ON_OFF: &[(i32, &str)] = &[(0, "Disabled"), (1, "Enabled")];
 const DRYDEN: &[(i32, &str)] = &[(0, "Off"), (1, "Light"), (2, "Moderate"), (3, "Severe")];
 const TURB_FIELD: &[(i32, &str)] = &[
@@ -90,6 +104,69 @@ const TURB_FIELD: &[(i32, &str)] = &[
 
 /// Every documented parameter with a fixed name.
 const TABLE: &[Row] = &[
+    (
+        "MPC_THR_HOVER",
+        "Vertical thrust required to hover",
+        "Mapped to center throttle stick in Stabilized mode. Used for initialization of the hover thrust estimator.",
+        "norm",
+        "Multicopter Position Control",
+        2,
+        &[],
+    ),
+    (
+        "FLW_TGT_HT",
+        "Follow target height",
+        "Following height above the target.",
+        "m",
+        "Follow target",
+        1,
+        &[],
+    ),
+    (
+        "FLW_TGT_DST",
+        "Distance to follow target from",
+        "The distance in meters to follow the target at.",
+        "m",
+        "Follow target",
+        1,
+        &[],
+    ),
+    (
+        "FLW_TGT_FA",
+        "Follow Angle setting in degrees",
+        "Angle to follow the target from. 0.0 Equals straight in front of the target's course (direction of motion) and the angle increases in clockwise direction, meaning Right-side would be 90.0 degrees while Left-side is -90.0 degrees.",
+        "deg",
+        "Follow target",
+        1,
+        &[],
+    ),
+    (
+        "FLW_TGT_ALT_M",
+        "Altitude control mode",
+        "Maintain altitude or track target's altitude. When tracking the target's altitude, the follow altitude FLW_TGT_HT should be high enough to prevent terrain collisions due to GPS inaccuracies of the target.",
+        "",
+        "Follow target",
+        0,
+        FOLLOW_ALT,
+    ),
+    (
+        "FLW_TGT_MAX_VEL",
+        "Maximum tangential velocity setting for generating the follow orbit trajectory",
+        "This is the maximum tangential velocity the drone will circle around the target whenever an orbit angle setpoint changes. Higher value means more aggressive follow behavior.",
+        "m/s",
+        "Follow target",
+        1,
+        &[],
+    ),
+    (
+        "FLW_TGT_RS",
+        "Responsiveness to target movement in Target Estimator",
+        "Lower values increase the responsiveness to changing long lat but also ignore less noise.",
+        "",
+        "Follow target",
+        2,
+        &[],
+    ),
     (
         "RTL_TYPE",
         "Return type",
@@ -656,7 +733,7 @@ mod tests {
 
     #[test]
     fn every_parameter_of_the_vehicle_is_described() {
-        let names = own_params(1)
+        let names = own_params(1, 0.5)
             .into_iter()
             .map(|p| p.name)
             .chain(tuning_param_names());
