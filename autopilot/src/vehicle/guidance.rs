@@ -209,10 +209,11 @@ impl Vehicle {
             Guide::Manual(mut m) => {
                 let s = self.manual.flown(now, self.settings.rc_loss);
                 let f = self.frame;
-                let mut limits = self.settings.manual_limits(self.cfg.model.gravity);
+                let ground = self.origins.home().z;
+                let mut limits = self.settings.manual_limits(self.cfg.model.gravity, ground);
                 // PX4's ground slowdown: near the ground a full-down stick sinks at the
                 // landing speeds (MPC_LAND_ALT1/_ALT2, MPC_LAND_SPEED)
-                let height = self.origins.home().z - f.position.z;
+                let height = ground - f.position.z;
                 limits.descent = limits.descent.min(self.land_speed_at(height));
                 let sp = m.step(&s, &limits, f.position, f.velocity, self.cfg.dt);
                 if m.landed() {

@@ -212,8 +212,8 @@ impl Settings {
         }
     }
 
-    /// The stick modes' limits (`gravity` in m/s²).
-    pub(super) fn manual_limits(&self, gravity: f64) -> ManualLimits {
+    /// The stick modes' limits (`gravity` in m/s², `ground` the world z of the ground, m).
+    pub(super) fn manual_limits(&self, gravity: f64, ground: f64) -> ManualLimits {
         ManualLimits {
             vel_manual: self.vel_manual,
             acc_hor: self.acc_hor,
@@ -229,6 +229,7 @@ impl Settings {
             expo_z: self.expo_z,
             expo_yaw: self.expo_yaw,
             gravity,
+            ground,
         }
     }
 

@@ -91,7 +91,9 @@ impl Vehicle {
         let Some(s) = self.manual.fresh(now, self.settings.rc_loss) else {
             return;
         };
-        let limits = self.settings.manual_limits(self.cfg.model.gravity);
+        let limits = self
+            .settings
+            .manual_limits(self.cfg.model.gravity, self.origins.home().z);
         if -limits.climb_rate(&s) > TAKEOFF_CLIMB {
             self.guide = Guide::Ground;
             self.power.spin_up_if_armed(now);

@@ -134,3 +134,22 @@ fn nav_rcl_act_and_com_rcl_except_choose_what_a_loss_does() {
     assert!(!f.said("Manual control lost"), "{:?}", f.texts);
     assert!(f.v.flying() && !f.v.alarms.failsafe());
 }
+
+#[test]
+fn position_mode_asked_for_in_the_spool_up_sits_landed_and_disarms() {
+    let mut f = Flight::grounded();
+    f.at = nalgebra::Vector3::zeros();
+    // the sticks are sent once here: keep them fresh for the whole test
+    f.set("COM_RC_LOSS_T", 30.0);
+    f.ok(sticks(0.0));
+    f.ok(ARM);
+    f.ok(VehicleCommand::Takeoff { altitude: None });
+    f.ok(VehicleCommand::SetMode(FlightMode::Position));
+    // the stick trajectory steps at the control period (1 ms) once per 10 ms tick here, so
+    // PX4's 0.5 s touchdown time is 5 s of these ticks
+    f.run(6.0);
+    assert!(f.said("Landing detected"), "{:?}", f.texts);
+    f.run(2.5);
+    assert!(!f.v.power.armed(), "COM_DISARM_LAND after the touchdown");
+    assert_eq!(f.v.mode, FlightMode::Position);
+}

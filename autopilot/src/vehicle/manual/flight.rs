@@ -31,6 +31,10 @@ const LEASH_UP: f64 = 1.0;
 /// ... and at most as far below it as a landing's setpoint, m: on the ground a full-down
 /// stick digs no deeper, and touchdown is detected as a landing's is.
 const LEASH_DOWN: f64 = LAND_LEAD_MAX;
+/// Within this of the ground, m, a vehicle not asked to climb and not moving vertically has
+/// landed (PX4's land detector: sitting in a stick mode with the throttle at or below the
+/// centre).
+const GROUND_BAND: f64 = 0.15;
 /// Time constant of PX4's brake boost filter, s.
 const BRAKE_TAU: f64 = 0.8;
 /// Smallest velocity counted as moving, m/s.
@@ -67,6 +71,9 @@ pub struct ManualLimits {
     pub expo_yaw: f64,
     /// Gravity, m/s².
     pub gravity: f64,
+    /// World z (NED, m) of the ground under the vehicle: home's height, the ground being flat
+    /// (as the landing's speeds take it).
+    pub ground: f64,
 }
 
 impl ManualLimits {
@@ -162,7 +169,10 @@ impl ManualFlight {
             .z
             .clamp(here.z - LEASH_UP, here.z + LEASH_DOWN);
         let sinking = self.velocity.z > 0.0 && self.position.z > here.z + TOUCHDOWN_LEAD;
-        self.slow_for = if sinking && vel.z < TOUCHDOWN_SINK {
+        let resting = here.z > l.ground - GROUND_BAND
+            && self.velocity.z >= 0.0
+            && vel.z.abs() < TOUCHDOWN_SINK;
+        self.slow_for = if (sinking && vel.z < TOUCHDOWN_SINK) || resting {
             self.slow_for + dt
         } else {
             0.0
@@ -276,6 +286,7 @@ mod tests {
             expo_z: 0.6,
             expo_yaw: 0.6,
             gravity: 9.81,
+            ground: f64::INFINITY,
         }
     }
 
@@ -414,5 +425,25 @@ mod tests {
         assert!(m.position.xy().norm() <= LEASH_XY + 1e-9);
         assert!(m.position.z <= LEASH_DOWN + 1e-9);
         assert!(m.landed(), "a descent against the ground is a touchdown");
+    }
+
+    #[test]
+    fn resting_on_the_ground_without_a_climb_is_landed_and_a_climb_is_not() {
+        let l = ManualLimits {
+            ground: 0.0,
+            ..limits()
+        };
+        let mut m = ManualFlight::new(StickMode::Position, Vector3::zeros(), Vector3::zeros(), 0.0);
+        fly(&mut m, Sticks::CENTRED, &l, 0.4);
+        assert!(!m.landed(), "0.4 s is not yet PX4's touchdown time");
+        fly(&mut m, Sticks::CENTRED, &l, 0.12);
+        assert!(m.landed());
+        let up = Sticks {
+            throttle: 0.8,
+            ..Sticks::CENTRED
+        };
+        let mut c = ManualFlight::new(StickMode::Position, Vector3::zeros(), Vector3::zeros(), 0.0);
+        fly(&mut c, up, &l, 2.0);
+        assert!(!c.landed(), "asked to climb");
     }
 }
