@@ -38,6 +38,9 @@ def test_geofence_refusal_then_ground_station_loss_returns_to_launch(swarm):
     g.c.mav.command_long_send(1, 1, mav.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, nan, nan, nan, nan)
     pos = g.recv("GLOBAL_POSITION_INT", timeout=20, cond=lambda m: m.relative_alt > 2400)
     assert pos is not None, g.texts
+    # the take-off is over (Hold) once its climb has come to rest, a little after 2.4 m
+    hb = g.recv("HEARTBEAT", timeout=5, cond=lambda m: mavutil.mode_string_v10(m) == "LOITER")
+    assert hb is not None, g.texts
 
     # 50 m north: beyond the 30 m fence
     north = pos.lat / 1e7 + 50.0 / 111_320.0
