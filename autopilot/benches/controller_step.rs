@@ -49,6 +49,7 @@ fn sample(t: f64, manoeuvre: bool, m: &AirframeModel) -> (Setpoint, SensorFrame)
         gyro: Vector3::new(0.0, 0.0, if manoeuvre { 0.2 } else { 0.0 }) + wobble * 0.2,
         accel: Vector3::new(0.0, 0.0, -f.norm()) + wobble,
         rotor_speed: [m.hover_speed(); 4],
+        power: None,
     };
     (sp, frame)
 }

@@ -10,7 +10,10 @@ use autopilot::hal::TimeUs;
 use autopilot::link::frames::encode;
 use autopilot::link::outbound::stream;
 use autopilot::link::rates::{LinkKind, default_rates};
-use autopilot::vehicle::{FlightMode, LandedState, MissionProgress, TangentPlane, Telemetry};
+use autopilot::vehicle::{
+    BatteryStatus, BatteryWarning, FlightMode, LandedState, MissionProgress, TangentPlane,
+    Telemetry,
+};
 use divan::{Bencher, black_box};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -43,7 +46,14 @@ fn flying() -> Telemetry {
         }),
         orbit: None,
         mission: MissionProgress::default(),
-        battery: 0.8,
+        battery: Some(BatteryStatus {
+            voltage: 23.1,
+            current: 17.2,
+            consumed_mah: 2000.0,
+            remaining: 0.8,
+            warning: BatteryWarning::None,
+            time_remaining_s: Some(1675.0),
+        }),
         throttle: 0.5,
     }
 }

@@ -10,5 +10,5 @@ mod time;
 
 pub use motor_command::MotorCommand;
 pub use rotor_layout::{ROTOR_COUNT, RotorGeometry, px4_quad_x};
-pub use sensor_frame::SensorFrame;
+pub use sensor_frame::{PowerReading, SensorFrame};
 pub use time::TimeUs;

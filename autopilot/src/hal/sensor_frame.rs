@@ -25,6 +25,19 @@ pub struct SensorFrame {
     pub accel: Vector3<f64>,
     /// Rotor speed magnitudes, rad/s, PX4 quad-X order (ESC telemetry).
     pub rotor_speed: [f64; ROTOR_COUNT],
+    /// The power module's reading of the flight pack, when the vehicle has one.
+    pub power: Option<PowerReading>,
+}
+
+/// What a power module measures of the flight pack: the voltage at its terminals (sagging
+/// under load) and the current drawn from it. The state of charge is not measured: the
+/// autopilot estimates it from these, as PX4's battery estimator does.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PowerReading {
+    /// Terminal voltage, V.
+    pub voltage: f64,
+    /// Current drawn, A (positive discharging).
+    pub current: f64,
 }
 
 impl SensorFrame {
@@ -38,6 +51,7 @@ impl SensorFrame {
             gyro: Vector3::zeros(),
             accel: Vector3::new(0.0, 0.0, -gravity),
             rotor_speed: [0.0; ROTOR_COUNT],
+            power: None,
         }
     }
 }

@@ -30,7 +30,7 @@ fn tel() -> Telemetry {
         target: None,
         orbit: None,
         mission: MissionProgress::default(),
-        battery: 1.0,
+        battery: None,
         throttle: 0.0,
     }
 }

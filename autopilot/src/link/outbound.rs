@@ -5,7 +5,9 @@
 //! armed vehicle (notes, rust-crates §1.6).
 
 use super::rates::ids;
-use crate::vehicle::{FlightMode, LandedState, ParamEntry, Severity, TangentPlane, Telemetry};
+use crate::vehicle::{
+    BatteryWarning, FlightMode, LandedState, ParamEntry, Severity, TangentPlane, Telemetry,
+};
 use mav::MavMessage;
 use mavlink::dialects::common as mav;
 
@@ -67,6 +69,38 @@ fn heading_rad(t: &Telemetry) -> f64 {
 
 /// The vehicle's sensors as SYS_STATUS bits: all present, enabled and healthy, with the
 /// pre-arm check passed (MAVSDK's `is_armable`).
+/// MAV_SYS_STATUS_SENSOR_BATTERY when the vehicle reads its pack; `health`: unless the
+/// charge is critical (PX4 clears the bit from the critical level down).
+fn battery_sensor(t: &Telemetry, health: bool) -> mav::MavSysStatusSensor {
+    let bit = mav::MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY;
+    match t.battery {
+        Some(b) if !health || b.warning < BatteryWarning::Critical => bit,
+        _ => mav::MavSysStatusSensor::empty(),
+    }
+}
+
+fn millivolts(v: f64) -> u16 {
+    (v * 1000.0).round().clamp(0.0, 65_534.0) as u16
+}
+
+fn centiamps(a: f64) -> i16 {
+    (a * 100.0).round().clamp(-1.0, 32_767.0) as i16
+}
+
+fn percent(fraction: f64) -> i8 {
+    (fraction * 100.0).round().clamp(0.0, 100.0) as i8
+}
+
+fn charge_state(w: BatteryWarning) -> mav::MavBatteryChargeState {
+    use mav::MavBatteryChargeState as C;
+    match w {
+        BatteryWarning::None => C::MAV_BATTERY_CHARGE_STATE_OK,
+        BatteryWarning::Low => C::MAV_BATTERY_CHARGE_STATE_LOW,
+        BatteryWarning::Critical => C::MAV_BATTERY_CHARGE_STATE_CRITICAL,
+        BatteryWarning::Emergency => C::MAV_BATTERY_CHARGE_STATE_EMERGENCY,
+    }
+}
+
 fn sensors() -> mav::MavSysStatusSensor {
     mav::MavSysStatusSensor::from_bits_truncate(
         1 | 2 | 4 | 8 | 32 | 1024 | 2048 | 4096 | 8192 | 16384 | 32768 | 0x1000_0000,
@@ -84,19 +118,19 @@ pub fn stream(id: u32, t: &Telemetry, plane: &TangentPlane, unix_us: u64) -> Opt
     Some(match id {
         ids::HEARTBEAT => heartbeat(t),
         ids::SYS_STATUS => MavMessage::SYS_STATUS(mav::SYS_STATUS_DATA {
-            onboard_control_sensors_present: sensors(),
-            onboard_control_sensors_enabled: sensors(),
-            onboard_control_sensors_health: sensors(),
+            onboard_control_sensors_present: sensors() | battery_sensor(t, false),
+            onboard_control_sensors_enabled: sensors() | battery_sensor(t, false),
+            onboard_control_sensors_health: sensors() | battery_sensor(t, true),
             load: 200,
-            voltage_battery: 16_200,
-            current_battery: -1,
+            voltage_battery: t.battery.map_or(u16::MAX, |b| millivolts(b.voltage)),
+            current_battery: t.battery.map_or(-1, |b| centiamps(b.current)),
             drop_rate_comm: 0,
             errors_comm: 0,
             errors_count1: 0,
             errors_count2: 0,
             errors_count3: 0,
             errors_count4: 0,
-            battery_remaining: (t.battery * 100.0).round() as i8,
+            battery_remaining: t.battery.map_or(-1, |b| percent(b.remaining)),
             onboard_control_sensors_present_extended: mav::MavSysStatusSensorExtended::empty(),
             onboard_control_sensors_enabled_extended: mav::MavSysStatusSensorExtended::empty(),
             onboard_control_sensors_health_extended: mav::MavSysStatusSensorExtended::empty(),
@@ -245,20 +279,22 @@ pub fn stream(id: u32, t: &Telemetry, plane: &TangentPlane, unix_us: u64) -> Opt
             bottom_clearance: (-t.position.z) as f32,
         }),
         ids::BATTERY_STATUS => {
+            let b = t.battery?;
+            // as PX4, which measures no single cell: the pack's voltage in the first entry
             let mut voltages = [u16::MAX; 10];
-            voltages[..4].copy_from_slice(&[4050; 4]);
+            voltages[0] = millivolts(b.voltage);
             MavMessage::BATTERY_STATUS(mav::BATTERY_STATUS_DATA {
-                current_consumed: -1,
+                current_consumed: b.consumed_mah.round() as i32,
                 energy_consumed: -1,
                 temperature: i16::MAX,
                 voltages,
-                current_battery: -1,
+                current_battery: centiamps(b.current),
                 id: 0,
                 battery_function: mav::MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
                 mavtype: mav::MavBatteryType::MAV_BATTERY_TYPE_LIPO,
-                battery_remaining: (t.battery * 100.0).round() as i8,
-                time_remaining: 0,
-                charge_state: mav::MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK,
+                battery_remaining: percent(b.remaining),
+                time_remaining: b.time_remaining_s.map_or(0, |s| s.min(1e9) as i32),
+                charge_state: charge_state(b.warning),
                 voltages_ext: [0; 4],
                 mode: mav::MavBatteryMode::MAV_BATTERY_MODE_UNKNOWN,
                 fault_bitmask: mav::MavBatteryFault::empty(),
@@ -419,7 +455,7 @@ mod tests {
             target: None,
             orbit: None,
             mission: MissionProgress::default(),
-            battery: 1.0,
+            battery: None,
             throttle: 0.0,
         }
     }

@@ -14,6 +14,7 @@
 //! failsafes, the geofence and crash reports are PX4's too (docs/safety.md).
 
 mod alarms;
+mod battery;
 mod command;
 mod dispatch;
 pub use dispatch::{MAX_CLIMB, MAX_SPEED};
@@ -39,6 +40,9 @@ mod state;
 mod telemetry;
 mod tuning_params;
 
+pub use battery::{
+    BatteryMonitor, BatterySettings, BatteryStatus, BatteryWarning, LowBatteryAction,
+};
 pub use command::{
     Altitude, HostRequest, OffboardSetpoint, ParamQuery, Response, Severity, TargetPosition,
     VehicleCommand, VehicleEvent,
@@ -64,7 +68,7 @@ pub use params::{
     ParamOwner, Params,
 };
 pub use rally::{Destination, MAX_RALLY_POINTS, NAV_RALLY_POINT, RallyPoints};
-pub use settings::Settings;
+pub use settings::{Settings, own_params};
 pub use state::{Vehicle, VehicleConfig};
 pub use telemetry::{MissionProgress, Telemetry};
 pub use tuning_params::tuning_param_names;

@@ -7,6 +7,7 @@
 //! needs tilt (g·tan 27° ≈ 5 m/s² with nothing left for drag or the wind), so MPC_ACC_HOR
 //! stops at 4 m/s² where PX4 allows 15; the README's table gives each figure and why.
 
+use super::battery::{BatterySettings, LowBatteryAction};
 use super::follow_target::{FollowAltitude, FollowConfig, FollowLimits};
 use super::leg::LegLimits;
 use super::manual::ManualLimits;
@@ -110,6 +111,8 @@ pub struct Settings {
     pub thr_hover: f64,
     /// FLW_TGT_*: how Follow Target follows.
     pub follow: FollowConfig,
+    /// The flight pack (BAT1_*), its warning levels (BAT_*_THR) and COM_LOW_BAT_ACT.
+    pub battery: BatterySettings,
 }
 
 /// The vehicle's own parameter definitions with their defaults, for system id `sysid` and
@@ -187,6 +190,18 @@ pub fn own_params(sysid: u8, hover: f64) -> Vec<ParamDef> {
         ParamDef::int("FLW_TGT_ALT_M", 0, 0, 2),
         ParamDef::real("FLW_TGT_MAX_VEL", 5.0, 0.0, 20.0),
         ParamDef::real("FLW_TGT_RS", 0.1, 0.0, 1.0),
+        // the flight pack (battery.rs): PX4's names, ranges and defaults except the pack's
+        // own, the simulated X-4's 6S 10 A·h LiPo: its cells read 3.5 V at about 4 % left
+        // (PX4's 3.6 V would read it empty at 8 %, below BAT_CRIT_THR's 7 % of charge)
+        ParamDef::int("BAT1_N_CELLS", 6, 1, 50),
+        ParamDef::real("BAT1_V_CHARGED", 4.05, 3.0, 5.0),
+        ParamDef::real("BAT1_V_EMPTY", 3.5, 2.5, 4.5),
+        ParamDef::real("BAT1_CAPACITY", 10_000.0, -1.0, 100_000.0),
+        ParamDef::real("BAT1_R_INTERNAL", 0.005, -1.0, 0.2),
+        ParamDef::real("BAT_LOW_THR", 0.15, 0.12, 0.5),
+        ParamDef::real("BAT_CRIT_THR", 0.07, 0.05, 0.25),
+        ParamDef::real("BAT_EMERGEN_THR", 0.05, 0.03, 0.1),
+        ParamDef::int("COM_LOW_BAT_ACT", 0, 0, 3),
     ]
 }
 
@@ -282,6 +297,17 @@ impl Settings {
             fence_horizontal: v("GF_MAX_HOR_DIST", 0.0),
             fence_vertical: v("GF_MAX_VER_DIST", 0.0),
             fence_action: v("GF_ACTION", 2.0),
+            battery: BatterySettings {
+                cells: v("BAT1_N_CELLS", 6.0).max(1.0) as u32,
+                v_charged: v("BAT1_V_CHARGED", 4.05),
+                v_empty: v("BAT1_V_EMPTY", 3.5),
+                capacity_mah: v("BAT1_CAPACITY", 10_000.0),
+                cell_resistance: v("BAT1_R_INTERNAL", 0.005),
+                low: v("BAT_LOW_THR", 0.15),
+                critical: v("BAT_CRIT_THR", 0.07),
+                emergency: v("BAT_EMERGEN_THR", 0.05),
+                action: LowBatteryAction::from_param(v("COM_LOW_BAT_ACT", 0.0)),
+            },
             orbit: OrbitSettings {
                 radius_max: v("MC_ORBIT_RAD_MAX", 1000.0),
                 yaw: OrbitYaw::from_mav(v("MC_ORBIT_YAW_MOD", 0.0))

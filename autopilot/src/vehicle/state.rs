@@ -4,6 +4,7 @@
 //! [`Vehicle::drain_events`].
 
 use super::alarms::Alarms;
+use super::battery::BatteryMonitor;
 use super::command::{HostRequest, Severity, VehicleEvent};
 use super::failsafe::LinkWatch;
 use super::geo::TangentPlane;
@@ -84,6 +85,8 @@ pub struct Vehicle {
     pub(super) manual: ManualInput,
     /// When each kind of peer was last heard (the link-loss failsafes).
     pub(super) links: LinkWatch,
+    /// The flight pack's estimated charge and warning level.
+    pub(super) battery: BatteryMonitor,
     /// The setpoint flown last step (where a new mode starts from, and telemetry's target).
     pub(super) last_setpoint: Option<Setpoint>,
     /// The sensor frame of this step.
@@ -123,6 +126,7 @@ impl Vehicle {
             offboard: OffboardState::default(),
             manual: ManualInput::default(),
             links: LinkWatch::default(),
+            battery: BatteryMonitor::default(),
             last_setpoint: None,
             frame,
             events: Vec::new(),
@@ -325,6 +329,7 @@ impl Vehicle {
         self.stick_takeoff(now);
         self.check_links(now);
         self.check_fence(now);
+        self.check_battery(now);
     }
 
     pub(super) fn telemetry(&self, now: TimeUs) -> Telemetry {
@@ -370,7 +375,7 @@ impl Vehicle {
                 state,
                 in_mission_mode: self.mode == FlightMode::Mission,
             },
-            battery: 1.0,
+            battery: self.battery.status(&self.settings.battery),
             throttle: (mean2 / hover2 * 0.5).clamp(0.0, 1.0),
         }
     }

@@ -1,6 +1,7 @@
 //! What a vehicle shows of itself after each tick: a plain, copyable snapshot that the link
 //! turns into MAVLink telemetry at whatever rates its peers ask for.
 
+use super::battery::BatteryStatus;
 use super::mode::{FlightMode, LandedState};
 use super::orbit::OrbitStatus;
 use crate::control::Setpoint;
@@ -62,8 +63,8 @@ pub struct Telemetry {
     pub orbit: Option<OrbitStatus>,
     /// Mission progress.
     pub mission: MissionProgress,
-    /// Battery remaining, 0 to 1.
-    pub battery: f64,
+    /// The flight pack as the vehicle estimates it (None: no power module reading yet).
+    pub battery: Option<BatteryStatus>,
     /// Throttle as the hover share of the collective (VFR_HUD), 0 to 1.
     pub throttle: f64,
 }

@@ -5,8 +5,8 @@
 
 use super::scenario::{Scenario, SensorChoice, TurbulenceChoice};
 use crate::physics::{
-    FaultSchedule, PlantState, SensorModel, Sensors, SimVehicle, Turbulence, TurbulenceIntensity,
-    WindCoupling, WindField,
+    Battery, BatteryParams, FaultSchedule, PlantState, SensorModel, Sensors, SimVehicle,
+    Turbulence, TurbulenceIntensity, WindCoupling, WindField,
 };
 use autopilot::hal::{MotorCommand, SensorFrame, TimeUs};
 use nalgebra::Vector3;
@@ -23,6 +23,8 @@ pub struct SimAgent {
     pub wind: WindField,
     /// How the wind acts on it.
     pub coupling: WindCoupling,
+    /// Its flight pack, drained by the motors.
+    pub battery: Battery,
 }
 
 /// What happened during one step of one vehicle, for logs and metrics.
@@ -75,12 +77,19 @@ impl SimAgent {
             sensors: Sensors::new(model, seed, index),
             wind,
             coupling: scenario.wind.coupling.into(),
+            battery: Battery::full(
+                BatteryParams::default(),
+                scenario.vehicle.hover_shaft_power(),
+            ),
         }
     }
 
     /// The sensor frame the autopilot reads at `time`.
     pub fn sense(&mut self, time: TimeUs) -> SensorFrame {
-        self.sensors.sample(time, &self.body)
+        SensorFrame {
+            power: Some(self.battery.reading()),
+            ..self.sensors.sample(time, &self.body)
+        }
     }
 
     /// Integrates one step of `dt` s from `time` holding `motor`.
@@ -89,11 +98,15 @@ impl SimAgent {
         let grounded = self.body.on_ground();
         let wind = self.wind.step(time, dt, &state);
         self.body.step(motor, wind, self.coupling, time, dt);
+        let applied = self.body.applied_torque();
+        let spin = self.body.state().rotor_speed;
+        let shaft_power: f64 = applied.iter().zip(spin).map(|(t, w)| t * w).sum();
+        self.battery.step(shaft_power, dt);
         StepOutcome {
             state,
             grounded,
             wind,
-            applied: self.body.applied_torque(),
+            applied,
         }
     }
 }

@@ -26,6 +26,7 @@
 //! assert!((v.state().position.z + 2.0).abs() < 1e-9);
 //! ```
 
+mod battery;
 mod faults;
 pub mod ground;
 mod model;
@@ -39,6 +40,7 @@ pub mod turbulence;
 mod vehicle;
 mod wind;
 
+pub use battery::{Battery, BatteryParams, DrainSpeedUp, cell_open_circuit_voltage};
 pub use faults::{Fault, FaultError, FaultKind, FaultSchedule, RotorEffects};
 pub use ground::CrashRecord;
 pub use model::{PlantModel, derivative, rotation_matrix};

@@ -146,6 +146,11 @@ impl VehicleParams {
         self.holding_torque(self.hover_rotor_speed())
     }
 
+    /// The motors' shaft power at hover, W (318 for X-4): what the flight pack feeds.
+    pub fn hover_shaft_power(&self) -> f64 {
+        ROTOR_COUNT as f64 * self.hover_torque() * self.hover_rotor_speed()
+    }
+
     /// Steady rotor speed under a constant non-negative motor torque `tau` (eq. 4 solved for
     /// Ω̇ = 0: kΩ² + c_vΩ = τ), rad/s.
     pub fn steady_rotor_speed(&self, tau: f64) -> f64 {

@@ -133,6 +133,7 @@ impl Sensors {
             gyro: s.body_rate,
             accel: vehicle.specific_force(),
             rotor_speed: s.rotor_speed,
+            power: None,
         }
     }
 

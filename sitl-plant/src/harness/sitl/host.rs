@@ -1,10 +1,12 @@
-//! The simulation host's side of the vehicles' opaque requests: the SIM_* wind parameters
-//! and MAV_CMD_INJECT_FAILURE, applied to the physics (wind field, fault schedule) at a step
-//! boundary. The flight controller never sees these: it meets the wind and the fault.
+//! The simulation host's side of the vehicles' opaque requests: the SIM_* wind and battery
+//! parameters and MAV_CMD_INJECT_FAILURE, applied to the physics (wind field, battery, fault
+//! schedule) at a step boundary. The flight controller never sees these: it meets the wind,
+//! the drained pack and the fault.
 
 use crate::harness::world::SimAgent;
 use crate::physics::{
-    Fault, FaultKind, FaultSchedule, GustPulse, Turbulence, TurbulenceIntensity, TurbulenceModel,
+    DrainSpeedUp, Fault, FaultKind, FaultSchedule, GustPulse, Turbulence, TurbulenceIntensity,
+    TurbulenceModel,
 };
 use autopilot::hal::{ROTOR_COUNT, TimeUs};
 use autopilot::vehicle::{HostRequest, ParamDef};
@@ -26,6 +28,10 @@ pub fn host_params() -> Vec<ParamDef> {
         ParamDef::int("SIM_DRYDEN", 0, 0, 3).for_host(),
         // how it is shared: 0 a stream of its own per vehicle, 1 one frozen field for the swarm
         ParamDef::int("SIM_TURB_FIELD", 0, 0, 1).for_host(),
+        // the flight pack: 0 drains it by the motors' power; T > 0 empties it in T seconds
+        // at hover, stopping at SIM_BAT_MIN_PCT % (PX4 SITL's battery speed-up)
+        ParamDef::real("SIM_BAT_DRAIN", 0.0, 0.0, 86_400.0).for_host(),
+        ParamDef::real("SIM_BAT_MIN_PCT", 50.0, 0.0, 100.0).for_host(),
     ]
 }
 
@@ -36,6 +42,8 @@ pub struct HostState {
     gust_duration: f64,
     turbulence: Option<TurbulenceIntensity>,
     model: TurbulenceModel,
+    battery_drain: f64,
+    battery_floor_pct: f64,
     seed: u64,
     index: usize,
 }
@@ -48,6 +56,8 @@ impl HostState {
             gust_duration: 1.5,
             turbulence: None,
             model: TurbulenceModel::Independent,
+            battery_drain: 0.0,
+            battery_floor_pct: 50.0,
             seed,
             index,
         }
@@ -98,6 +108,19 @@ impl HostState {
                             self.model = model;
                             agent.wind.turbulence = self.turbulence(agent);
                         }
+                    }
+                    "SIM_BAT_DRAIN" | "SIM_BAT_MIN_PCT" => {
+                        if name == "SIM_BAT_DRAIN" {
+                            self.battery_drain = v;
+                        } else {
+                            self.battery_floor_pct = v;
+                        }
+                        agent
+                            .battery
+                            .set_speed_up((self.battery_drain > 0.0).then(|| DrainSpeedUp {
+                                drain_s: self.battery_drain,
+                                min_fraction: self.battery_floor_pct / 100.0,
+                            }));
                     }
                     _ => return format!("unknown host parameter {name} ignored"),
                 }
