@@ -5,7 +5,7 @@ return at the critical level, land at the emergency one), take off to 10 m and h
 came, then let the vehicle come home.
 
     x4 sitl --vehicles 1 &
-    gcs-scripts/.venv/bin/python gcs-scripts/px4_battery.py udpin://127.0.0.1:14540 out.json
+    gcs-scripts/.venv/bin/python gcs-scripts/px4_battery.py low-battery udpin://127.0.0.1:14540 out.json
 
 Times are the vehicle's own, so `--speed K` changes nothing.
 """
@@ -71,8 +71,11 @@ async def main(url: str, out: str, grpc_port: int):
 
 
 if __name__ == "__main__":
-    url, out = sys.argv[1:3]
-    port = int(sys.argv[3]) if len(sys.argv) > 3 else 50051
+    # the one flight this script has, named as flight_runner runs scripts: KIND URL OUT [PORT]
+    kind, url, out = sys.argv[1:4]
+    if kind != "low-battery":
+        sys.exit(f"unknown flight {kind!r}: low-battery")
+    port = int(sys.argv[4]) if len(sys.argv) > 4 else 50051
     asyncio.run(main(url, out, port))
     # mavsdk_server and the gRPC channel can keep the interpreter alive: leave at once
     sys.stdout.flush()

@@ -3,52 +3,28 @@ pack read by `telemetry.battery()`, drained fast with SIM_BAT_DRAIN, and the low
 failsafe COM_LOW_BAT_ACT 3 returning at BAT_CRIT_THR and landing at BAT_EMERGEN_THR, with
 PX4's warnings on the way down.
 
-The flight is `px4_battery.py` in a process group of its own, killed with that group (and
-its mavsdk_server) if it overruns, its result read from a JSON file. Times are the
+The flight is `px4_battery.py` run by `flight_runner.fly`. Times are the
 vehicle's, so the swarm runs at `--speed 4`.
 """
 
-import json
 import os
 import pathlib
-import signal
-import subprocess
 import sys
 
 HERE = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(HERE))
 
+from flight_runner import fly  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 
 SPEED = 4
-GRPC_PORT = 52000 + (os.getpid() % 300)
-
-
-def _fly(url: str, tmp_path: pathlib.Path, timeout: float) -> dict:
-    out, log = tmp_path / "battery.json", tmp_path / "battery.log"
-    with open(log, "w") as f:
-        p = subprocess.Popen([sys.executable, str(HERE / "px4_battery.py"), url, str(out), str(GRPC_PORT)],
-                             stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
-        try:
-            p.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            pass
-        finally:
-            # mavsdk_server may outlive the script in its group
-            try:
-                os.killpg(p.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            p.wait(timeout=10)
-    r = json.loads(out.read_text()) if out.exists() else {}
-    print(json.dumps({k: v for k, v in r.items() if k != "battery"}, indent=1))
-    print(log.read_text()[-3000:])
-    return r
+# its mavsdk_server's own gRPC port, away from the other flight tests'
+GRPC_PORT = 53000 + (os.getpid() % 300)
 
 
 def test_a_low_battery_returns_at_the_critical_level_and_lands_at_the_emergency_one(tmp_path):
     with sitl(vehicles=1, speed=SPEED) as swarm:
-        r = _fly(swarm.vehicles[0].mavsdk_url, tmp_path, timeout=180)
+        r = fly("px4_battery.py", "low-battery", swarm.vehicles[0].mavsdk_url, tmp_path, 180, GRPC_PORT)
     # a full 6S pack: 25.2 V at rest, 100 %
     assert r["start_pct"] > 99.0, r
     assert abs(r["start_v"] - 25.2) < 0.2, r
