@@ -208,7 +208,8 @@ struct Counts {
 }
 
 /// A valid command that moves nothing: a reposition with every coordinate, the speed and the
-/// yaw unset (MAVLink's "stay here"), clearing a mission that is not flown, or a speed change.
+/// yaw unset (MAVLink's "stay here"), clearing a mission that is not flown, a speed change,
+/// or sticks outside the stick modes.
 fn harmless(c: &VehicleCommand) -> bool {
     match c {
         VehicleCommand::Reposition {
@@ -220,6 +221,9 @@ fn harmless(c: &VehicleCommand) -> bool {
         // a speed change however large is accepted and flown at MPC_XY_VEL_MAX at most, with
         // a warning, as PX4 does: it moves nothing while the vehicle holds or streams
         VehicleCommand::ChangeSpeed(v) => v.is_finite() && *v > 0.0,
+        // sticks within their ranges are a joystick's: they fly the stick modes only, and
+        // move nothing in Hold or Offboard
+        VehicleCommand::ManualControl(_) => true,
         _ => false,
     }
 }
@@ -295,6 +299,18 @@ fn command_long(command: u16, p: [f32; 7]) -> Vec<u8> {
     payload[30] = 1;
     payload[31] = 1;
     raw_v2(255, 190, 0, 76, crc_extra(76), &payload)
+}
+
+/// A PARAM_SET of INT32 parameter `name` to `value` for system 1's autopilot (PX4's bytewise
+/// encoding: the integer's bits in param_value).
+fn param_set_int(name: &str, value: i32) -> Vec<u8> {
+    let mut payload = [0u8; 23];
+    payload[0..4].copy_from_slice(&value.to_le_bytes());
+    payload[4] = 1;
+    payload[5] = 1;
+    payload[6..6 + name.len()].copy_from_slice(name.as_bytes());
+    payload[22] = 6; // MAV_PARAM_TYPE_INT32
+    raw_v2(255, 190, 0, 23, crc_extra(23), &payload)
 }
 
 /// System id of the well-behaved offboard companion whose setpoints keep the vehicle in
@@ -393,6 +409,11 @@ fn hostile_datagrams_leave_a_hovering_vehicle_where_it_was_and_still_commandable
         (hover.landed, hover.mode),
         (LandedState::InAir, FlightMode::Hold)
     );
+    // a fuzzed MANUAL_CONTROL is a joystick's message like any other, and when the attack's
+    // frames stop coming that is a manual-control loss whose failsafe (NAV_RCL_ACT, tested
+    // with the sticks) rightly flies home: here only what the frames say is judged
+    receive(&param_set_int("NAV_RCL_ACT", 0), link, &plane, &mut c);
+    run(&mut world, &mut host, &mut c, 10);
     c = Counts::default();
 
     // the attack, first on a vehicle holding in Hold, then on one flying Offboard (where
