@@ -11,8 +11,8 @@
 //! warning, and refusals are errors on the link but warnings on its console), info an INFO.
 //!
 //! Events about vehicles use the target [`VEHICLE`], the formation leader's [`LEADER`]; a
-//! filter can pick them by target. With the `console` feature, [`layer`] formats them as
-//! PX4-like lines or as JSON lines.
+//! filter can pick them by target. With the `console` feature, the `layer` module formats
+//! them as PX4-like lines or as JSON lines.
 
 use autopilot::hal::TimeUs;
 use autopilot::vehicle::{FlightMode, Severity, Telemetry};

@@ -8,8 +8,11 @@ use sitl_plant::physics::{Battery, BatteryParams, DrainSpeedUp, VehicleParams};
 
 #[test]
 fn the_default_estimate_follows_the_packs_charge_and_warns_at_its_levels() {
-    let settings =
-        Settings::from_params(&Params::new(own_params(1), Tuning::default(), Vec::new()));
+    let settings = Settings::from_params(&Params::new(
+        own_params(1, 0.44),
+        Tuning::default(),
+        Vec::new(),
+    ));
     let s = settings.battery;
     let shaft = VehicleParams::default().hover_shaft_power();
     let mut pack = Battery::full(BatteryParams::default(), shaft);
@@ -45,8 +48,11 @@ fn the_default_estimate_follows_the_packs_charge_and_warns_at_its_levels() {
 
 #[test]
 fn sped_up_the_estimate_still_follows_the_charge() {
-    let settings =
-        Settings::from_params(&Params::new(own_params(1), Tuning::default(), Vec::new()));
+    let settings = Settings::from_params(&Params::new(
+        own_params(1, 0.44),
+        Tuning::default(),
+        Vec::new(),
+    ));
     let s = settings.battery;
     let shaft = VehicleParams::default().hover_shaft_power();
     let mut pack = Battery::full(BatteryParams::default(), shaft);

@@ -286,7 +286,7 @@ pub struct FollowStatus {
     pub course: f64,
     /// The follow point's angle round the target, rad from north.
     pub orbit_angle: f64,
-    /// Whether the target's fixes have stopped (older than [`STALE_AFTER`]).
+    /// Whether the target's fixes have stopped (older than `STALE_AFTER`, 3 s as PX4).
     pub stale: bool,
 }
 

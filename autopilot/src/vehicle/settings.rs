@@ -21,7 +21,8 @@ pub struct Settings {
     pub takeoff_alt: f64,
     /// RTL_RETURN_ALT: altitude above home at which RTL flies back, m.
     pub rtl_alt: f64,
-    /// RTL_TYPE: where RTL goes (see [`super::rally::choose`]).
+    /// RTL_TYPE: where RTL goes (0 and 3 the closest of home and the rally points, 1 the
+    /// closest rally point, 2 home).
     pub rtl_type: i64,
     /// RTL_DESCEND_ALT: altitude above home RTL descends to over home before it lands, m.
     pub rtl_descend_alt: f64,
