@@ -3,19 +3,29 @@
 
 use autopilot::control::Tuning;
 use autopilot::hal::TimeUs;
-use autopilot::vehicle::{BatteryMonitor, BatteryWarning, Params, Settings, own_params};
+use autopilot::vehicle::{
+    BatteryMonitor, BatterySettings, BatteryWarning, Params, Settings, own_params,
+};
 use sitl_plant::physics::{Battery, BatteryParams, DrainSpeedUp, VehicleParams};
 
-#[test]
-fn the_default_estimate_follows_the_packs_charge_and_warns_at_its_levels() {
+/// The vehicle's default battery settings, the X-4's hover shaft power and a full pack.
+fn at_hover() -> (BatterySettings, f64, Battery) {
     let settings = Settings::from_params(&Params::new(
         own_params(1, 0.44),
         Tuning::default(),
         Vec::new(),
     ));
-    let s = settings.battery;
     let shaft = VehicleParams::default().hover_shaft_power();
-    let mut pack = Battery::full(BatteryParams::default(), shaft);
+    (
+        settings.battery,
+        shaft,
+        Battery::full(BatteryParams::default(), shaft),
+    )
+}
+
+#[test]
+fn the_default_estimate_follows_the_packs_charge_and_warns_at_its_levels() {
+    let (s, shaft, mut pack) = at_hover();
     let mut monitor = BatteryMonitor::default();
     let dt = 0.01;
     let mut worst: f64 = 0.0;
@@ -48,14 +58,7 @@ fn the_default_estimate_follows_the_packs_charge_and_warns_at_its_levels() {
 
 #[test]
 fn sped_up_the_estimate_still_follows_the_charge() {
-    let settings = Settings::from_params(&Params::new(
-        own_params(1, 0.44),
-        Tuning::default(),
-        Vec::new(),
-    ));
-    let s = settings.battery;
-    let shaft = VehicleParams::default().hover_shaft_power();
-    let mut pack = Battery::full(BatteryParams::default(), shaft);
+    let (s, shaft, mut pack) = at_hover();
     pack.set_speed_up(Some(DrainSpeedUp {
         drain_s: 120.0,
         min_fraction: 0.0,
