@@ -21,7 +21,7 @@ impl Drop for Fixture {
 
 const SECRET: &[u8] = b"outside the sandbox";
 
-/// A request of session 0 at offset 0.
+/// A request in FTP session id 0, at offset 0.
 fn request(seq: u16, opcode: u8, data: &[u8]) -> Payload {
     Payload {
         seq,
