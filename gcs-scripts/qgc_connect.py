@@ -47,6 +47,7 @@ class Connect:
                                                source_system=GCS_SYSID, source_component=GCS_COMPID)
         self.report: dict = {"sysid": sysid, "steps": {}}
         self.ftp_seq = 0
+        self.ftp_req = None
 
     def close(self):
         self.conn.close()
@@ -111,13 +112,24 @@ class Connect:
     # -- FTP
     def ftp(self, opcode, data=b"", offset=0, size=None):
         self.ftp_seq = (self.ftp_seq + 1) & 0xFFFF
+        self.ftp_req = opcode
         size = len(data) if size is None else size
         hdr = struct.pack("<HBBBBBBI", self.ftp_seq, 0, opcode, size, 0, 0, 0, offset)
         payload = (hdr + data).ljust(251, b"\0")
         self.conn.mav.file_transfer_protocol_send(0, self.sysid, 1, list(payload))
 
     def ftp_reply(self, timeout=None):
-        m = self.recv("FILE_TRANSFER_PROTOCOL", timeout)
+        """The reply to the last request sent, as QGroundControl matches it: the opcode it
+        answers, and (but for a burst's many replies) the request's sequence number + 1. A
+        late reply to an earlier request (a retry's twin, a slow Terminate's ACK) is not
+        this one's."""
+        sent, seq_sent = self.ftp_req, self.ftp_seq
+
+        def ours(m):
+            seq, _, _, _, req = struct.unpack("<HBBBB", bytes(m.payload)[:6])
+            return req == sent and (sent == BURST or seq == (seq_sent + 1) & 0xFFFF)
+
+        m = self.recv("FILE_TRANSFER_PROTOCOL", timeout, cond=ours)
         if m is None:
             return None
         p = bytes(m.payload)

@@ -1,5 +1,5 @@
-"""QGroundControl's initial-connect sequence (`qgc_connect.py`, pymavlink) against 10
-vehicles of one `x4 sitl` at once, as QGroundControl connects to a swarm: every step
+"""QGroundControl's initial-connect sequence (`qgc_connect.py`, pymavlink) against 10 and
+against 100 vehicles of one `x4 sitl` at once, as QGroundControl connects to a swarm: every step
 answered by every vehicle (AUTOPILOT_VERSION with FTP, PROTOCOL_VERSION 2.0, the standard
 modes, COMPONENT_METADATA and the files it names with matching CRC32s, the whole parameter
 list with a description for each parameter, and the mission, geofence and rally downloads),
@@ -11,17 +11,18 @@ import pathlib
 import sys
 import threading
 
+import pytest
+
 HERE = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(HERE))
 
 from qgc_connect import Connect  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 
-VEHICLES = 10
 
-
-def test_qgc_connect_sequence_is_answered_by_10_vehicles(tmp_path):
-    with sitl(vehicles=VEHICLES, args=["--ftp-root", str(tmp_path / "ftp")]) as swarm:
+@pytest.mark.parametrize("vehicles", [10, 100])
+def test_qgc_connect_sequence_is_answered_by_every_vehicle(tmp_path, vehicles):
+    with sitl(vehicles=vehicles, args=["--ftp-root", str(tmp_path / "ftp")], timeout=60) as swarm:
         reports, errors = {}, {}
 
         def connect(v):
@@ -61,8 +62,8 @@ def test_qgc_connect_sequence_is_answered_by_10_vehicles(tmp_path):
             assert steps[kind]["count"] == 0
     times.sort()
     print(f"connect per vehicle: median {times[len(times) // 2]:.2f} s, max {times[-1]:.2f} s "
-          f"({VEHICLES} vehicles at once)")
-    # a generous bound: QGroundControl's own timeouts would have failed a step long before
+          f"({vehicles} vehicles at once)")
+    # every vehicle of a swarm ready in QGroundControl within half a minute, however many
     assert times[-1] < 30.0
 
 
