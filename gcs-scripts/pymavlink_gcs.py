@@ -60,3 +60,16 @@ class Gcs:
         self.c.mav.param_set_send(1, 1, name.encode(), value, kind)
         got = self.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
         assert got is not None, name
+
+    def set_mode(self, main, timeout=5.0):
+        """MAV_CMD_DO_SET_MODE with PX4's custom main mode `main`, as QGroundControl sends
+        it; its COMMAND_ACK (None: no answer)."""
+        self.c.mav.command_long_send(1, 1, mav.MAV_CMD_DO_SET_MODE, 0,
+                                     mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, main, 0, 0, 0, 0, 0)
+        return self.recv("COMMAND_ACK", timeout, cond=lambda m: m.command == mav.MAV_CMD_DO_SET_MODE)
+
+    def arm(self, timeout=5.0):
+        """MAV_CMD_COMPONENT_ARM_DISARM 1; its COMMAND_ACK (None: no answer)."""
+        self.c.mav.command_long_send(1, 1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
+        return self.recv("COMMAND_ACK", timeout,
+                         cond=lambda m: m.command == mav.MAV_CMD_COMPONENT_ARM_DISARM)

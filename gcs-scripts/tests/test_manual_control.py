@@ -54,23 +54,12 @@ def test_position_and_altitude_mode_on_mavsdk_sticks_and_the_rc_loss_failsafe(tm
                for t in r["rc_loss_texts"]), r
 
 
-def _set_mode(g, main):
-    g.c.mav.command_long_send(1, 1, mav.MAV_CMD_DO_SET_MODE, 0,
-                              mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, main, 0, 0, 0, 0, 0)
-    return g.recv("COMMAND_ACK", cond=lambda m: m.command == mav.MAV_CMD_DO_SET_MODE)
-
-
-def _arm(g):
-    g.c.mav.command_long_send(1, 1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
-    return g.recv("COMMAND_ACK", cond=lambda m: m.command == mav.MAV_CMD_COMPONENT_ARM_DISARM)
-
-
 def test_pymavlink_position_mode_needs_sticks_and_arming_a_throttle_not_above_centre():
     with sitl(vehicles=1, speed=1) as swarm:
         g = Gcs(swarm.vehicles[0].pymavlink_url)
         assert g.recv("HEARTBEAT") is not None
         # no sticks yet: PX4's TEMPORARILY_REJECTED, and why
-        ack = _set_mode(g, 3)
+        ack = g.set_mode(3)
         assert ack is not None and ack.result == mav.MAV_RESULT_TEMPORARILY_REJECTED, ack
         assert g.text("Switching to Position is currently not possible: no manual control input")
         # an axis out of MAVLink's range is named
@@ -79,18 +68,18 @@ def test_pymavlink_position_mode_needs_sticks_and_arming_a_throttle_not_above_ce
         # full throttle: Position accepted, arming refused as PX4 refuses it
         g.sticks = (0, 0, 1000, 0)
         g.pump(0.3)
-        ack = _set_mode(g, 3)
+        ack = g.set_mode(3)
         assert ack is not None and ack.result == mav.MAV_RESULT_ACCEPTED, ack
         hb = g.recv("HEARTBEAT", cond=lambda m: m.custom_mode == 3 << 16)
         assert hb is not None and mavutil.mode_string_v10(hb) == "POSCTL", hb
         assert hb.base_mode & mav.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED, hb
-        ack = _arm(g)
+        ack = g.arm()
         assert ack is not None and ack.result == mav.MAV_RESULT_DENIED, ack
         assert g.text("Arming denied: throttle above center")
         # centred throttle: armed, and it stays on the ground
         g.sticks = (0, 0, 500, 0)
         g.pump(0.3)
-        ack = _arm(g)
+        ack = g.arm()
         assert ack is not None and ack.result == mav.MAV_RESULT_ACCEPTED, ack
         low = g.recv("GLOBAL_POSITION_INT", timeout=2.0, cond=lambda m: m.relative_alt > 200)
         assert low is None, low

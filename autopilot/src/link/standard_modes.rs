@@ -9,7 +9,7 @@ use mavlink::dialects::common as mav;
 
 /// Every mode a client may see, in AVAILABLE_MODES' order (index 1 first): its standard mode,
 /// its name (PX4 names only the non-standard ones), and its properties.
-const MODES: [(FlightMode, S, &str, u32); 10] = [
+const MODES: [(FlightMode, S, &str, u32); 13] = [
     (
         FlightMode::Position,
         S::MAV_STANDARD_MODE_POSITION_HOLD,
@@ -45,6 +45,26 @@ const MODES: [(FlightMode, S, &str, u32); 10] = [
         "Offboard",
         // entered by streaming setpoints, not picked from a list (as PX4 marks it)
         P::MAV_MODE_PROPERTY_ADVANCED.bits() | P::MAV_MODE_PROPERTY_NOT_USER_SELECTABLE.bits(),
+    ),
+    // the attitude stick modes: no standard mode, advanced (PX4 marks every mode but
+    // Position and Altitude so); PX4's names
+    (
+        FlightMode::Stabilized,
+        S::MAV_STANDARD_MODE_NON_STANDARD,
+        "Stabilized",
+        P::MAV_MODE_PROPERTY_ADVANCED.bits(),
+    ),
+    (
+        FlightMode::Acro,
+        S::MAV_STANDARD_MODE_NON_STANDARD,
+        "Acro",
+        P::MAV_MODE_PROPERTY_ADVANCED.bits(),
+    ),
+    (
+        FlightMode::Manual,
+        S::MAV_STANDARD_MODE_NON_STANDARD,
+        "Manual",
+        P::MAV_MODE_PROPERTY_ADVANCED.bits(),
     ),
 ];
 

@@ -4,7 +4,7 @@
 use super::command::{Severity, VehicleEvent};
 use super::follow_target::FollowTarget;
 use super::leg::Leg;
-use super::manual::ManualFlight;
+use super::manual::{AttitudeFlight, ManualFlight};
 use super::mission::{
     DO_CHANGE_SPEED, NAV_LAND, NAV_LOITER_TIME, NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_TAKEOFF,
 };
@@ -104,6 +104,8 @@ pub(super) enum Guide {
     Orbit(Orbit),
     /// Flying the sticks (Position, Altitude).
     Manual(ManualFlight),
+    /// Flying the sticks as attitudes or rates (Stabilized, Manual, Acro).
+    Attitude(AttitudeFlight),
     /// Following a target (Follow Target mode).
     Follow(FollowTarget),
 }
@@ -121,11 +123,14 @@ impl Guide {
 
 impl Vehicle {
     /// What the controller tracks this tick (None: nothing to fly): offboard's setpoint of
-    /// either kind, or the trajectory of an automatic mode.
+    /// either kind, the sticks' attitude, or the trajectory of an automatic mode.
     pub(super) fn guide(&mut self, now: TimeUs) -> Option<ControlTarget> {
         if self.guide == Guide::Offboard {
             let (here, yaw) = (self.frame.position, self.yaw());
             return self.offboard.target(here, yaw, self.cfg.dt);
+        }
+        if let Guide::Attitude(a) = self.guide {
+            return self.fly_attitude_sticks(a, now);
         }
         self.automatic(now).map(ControlTarget::Trajectory)
     }
@@ -199,8 +204,8 @@ impl Vehicle {
                 Some(leg.sample(now))
             }
             Guide::MissionLeg { leg, arrived, land } => self.mission_leg(leg, arrived, land, now),
-            // flown by `guide`, which may hand the controller an attitude instead
-            Guide::Offboard => None,
+            // flown by `guide`, which hands the controller an attitude instead
+            Guide::Offboard | Guide::Attitude(_) => None,
             Guide::Orbit(mut orbit) => {
                 let sp = orbit.sample(now, self.settings.acc_hor, self.settings.climb);
                 self.guide = Guide::Orbit(orbit);

@@ -37,6 +37,7 @@ mod power;
 mod rally;
 mod settings;
 mod state;
+mod stick_attitude;
 mod telemetry;
 mod tuning_params;
 
@@ -57,7 +58,7 @@ pub use geofence::{
 };
 pub use impact::Impact;
 pub use leg::{Leg, LegLimits};
-pub use manual::{Sticks, deadzone, expo, expo_deadzone};
+pub use manual::{Sticks, deadzone, expo, expo_deadzone, superexpo};
 pub use mission::{ItemFrame, MAX_MISSION_ITEMS, Mission, MissionError, MissionItem};
 pub use mode::{FlightMode, LandedState};
 pub use offboard::OffboardState;

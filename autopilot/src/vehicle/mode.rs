@@ -6,14 +6,20 @@
 
 use serde::{Deserialize, Serialize};
 
+/// PX4 main mode MANUAL (a multicopter flies it as Stabilized).
+pub const PX4_MAIN_MANUAL: u8 = 1;
 /// PX4 main mode ALTCTL (Altitude).
 pub const PX4_MAIN_ALTCTL: u8 = 2;
 /// PX4 main mode POSCTL (plain Position is its sub mode 0, Orbit its sub mode 1).
 pub const PX4_MAIN_POSCTL: u8 = 3;
 /// PX4 main mode AUTO.
 pub const PX4_MAIN_AUTO: u8 = 4;
+/// PX4 main mode ACRO.
+pub const PX4_MAIN_ACRO: u8 = 5;
 /// PX4 main mode OFFBOARD.
 pub const PX4_MAIN_OFFBOARD: u8 = 6;
+/// PX4 main mode STABILIZED.
+pub const PX4_MAIN_STABILIZED: u8 = 7;
 
 /// What the vehicle is doing, as a ground station names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -42,6 +48,15 @@ pub enum FlightMode {
     /// AUTO.FOLLOW_TARGET: keep FLW_TGT_DST from a target a ground station streams
     /// (FOLLOW_TARGET). MAVSDK reports it as FollowMe, pymavlink as FOLLOWME.
     FollowTarget,
+    /// STABILIZED: the roll and pitch sticks tilt the vehicle (MPC_MAN_TILT_MAX), the yaw
+    /// stick turns it (MPC_MAN_Y_MAX), the throttle stick is the collective thrust (PX4's
+    /// throttle curve: centred is MPC_THR_HOVER); nothing holds altitude or position.
+    Stabilized,
+    /// MANUAL: on a multicopter PX4 flies it exactly as Stabilized.
+    Manual,
+    /// ACRO: the sticks are body rates (MC_ACRO_*), the throttle stick the collective;
+    /// centred sticks keep the attitude reached.
+    Acro,
 }
 
 impl FlightMode {
@@ -58,6 +73,9 @@ impl FlightMode {
             FlightMode::Position => (PX4_MAIN_POSCTL, 0),
             FlightMode::Altitude => (PX4_MAIN_ALTCTL, 0),
             FlightMode::FollowTarget => (PX4_MAIN_AUTO, 8),
+            FlightMode::Stabilized => (PX4_MAIN_STABILIZED, 0),
+            FlightMode::Manual => (PX4_MAIN_MANUAL, 0),
+            FlightMode::Acro => (PX4_MAIN_ACRO, 0),
         }
     }
 
@@ -81,6 +99,9 @@ impl FlightMode {
             (PX4_MAIN_POSCTL, 0) => Some(FlightMode::Position),
             (PX4_MAIN_ALTCTL, _) => Some(FlightMode::Altitude),
             (PX4_MAIN_AUTO, 8) => Some(FlightMode::FollowTarget),
+            (PX4_MAIN_STABILIZED, _) => Some(FlightMode::Stabilized),
+            (PX4_MAIN_MANUAL, _) => Some(FlightMode::Manual),
+            (PX4_MAIN_ACRO, _) => Some(FlightMode::Acro),
             _ => None,
         }
     }
@@ -98,6 +119,9 @@ impl FlightMode {
             FlightMode::Position => "POSCTL",
             FlightMode::Altitude => "ALTCTL",
             FlightMode::FollowTarget => "FOLLOWME",
+            FlightMode::Stabilized => "STABILIZED",
+            FlightMode::Manual => "MANUAL",
+            FlightMode::Acro => "ACRO",
         }
     }
 
@@ -108,21 +132,39 @@ impl FlightMode {
     }
 
     /// Whether PX4's HEARTBEAT sets MANUAL_INPUT_ENABLED in this mode (the POSCTL family,
-    /// Orbit included: its sticks may adjust the circle; and ALTCTL).
+    /// Orbit included: its sticks may adjust the circle; ALTCTL, and the attitude stick
+    /// modes).
     pub fn takes_manual_input(self) -> bool {
-        matches!(self.px4().0, PX4_MAIN_POSCTL | PX4_MAIN_ALTCTL)
+        self.is_manual() || self.px4().0 == PX4_MAIN_POSCTL
     }
 
-    /// Whether the sticks fly this mode (PX4's manual modes: Position, Altitude): it needs a
-    /// MANUAL_CONTROL stream to be entered or armed in, and its loss is a failsafe.
+    /// Whether the sticks fly this mode (PX4's manual modes: Position, Altitude,
+    /// Stabilized, Manual, Acro): it needs a MANUAL_CONTROL stream to be entered or armed
+    /// in, and its loss is a failsafe.
     pub fn is_manual(self) -> bool {
-        matches!(self, FlightMode::Position | FlightMode::Altitude)
+        matches!(
+            self,
+            FlightMode::Position
+                | FlightMode::Altitude
+                | FlightMode::Stabilized
+                | FlightMode::Manual
+                | FlightMode::Acro
+        )
     }
 
-    /// Whether PX4's HEARTBEAT sets GUIDED_ENABLED in this mode (every mode but Altitude,
-    /// which holds no position).
+    /// Whether the throttle stick is the collective thrust itself in this mode (PX4's
+    /// modes without climb-rate control: Stabilized, Manual, Acro), not a climb rate.
+    pub fn manual_throttle(self) -> bool {
+        matches!(
+            self,
+            FlightMode::Stabilized | FlightMode::Manual | FlightMode::Acro
+        )
+    }
+
+    /// Whether PX4's HEARTBEAT sets GUIDED_ENABLED in this mode (every mode that holds a
+    /// position: not Altitude, not the attitude stick modes).
     pub fn is_guided(self) -> bool {
-        self != FlightMode::Altitude
+        !(self == FlightMode::Altitude || self.manual_throttle())
     }
 }
 
@@ -175,6 +217,10 @@ mod tests {
         assert_eq!(FlightMode::Altitude.custom_mode(), 131_072);
         // PX4 main mode AUTO (4), sub mode FOLLOW_TARGET (8)
         assert_eq!(FlightMode::FollowTarget.custom_mode(), 134_479_872);
+        // PX4 main modes MANUAL (1), ACRO (5) and STABILIZED (7)
+        assert_eq!(FlightMode::Manual.custom_mode(), 65_536);
+        assert_eq!(FlightMode::Acro.custom_mode(), 327_680);
+        assert_eq!(FlightMode::Stabilized.custom_mode(), 458_752);
         for m in [
             FlightMode::Hold,
             FlightMode::Takeoff,
@@ -186,10 +232,14 @@ mod tests {
             FlightMode::Position,
             FlightMode::Altitude,
             FlightMode::FollowTarget,
+            FlightMode::Stabilized,
+            FlightMode::Manual,
+            FlightMode::Acro,
         ] {
             let (a, b) = m.px4();
             assert_eq!(FlightMode::from_px4(a, b), Some(m));
         }
-        assert_eq!(FlightMode::from_px4(1, 0), None);
+        assert_eq!(FlightMode::from_px4(8, 0), None);
+        assert_eq!(FlightMode::from_px4(0, 0), None);
     }
 }

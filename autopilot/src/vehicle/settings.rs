@@ -10,7 +10,7 @@
 use super::battery::{BatterySettings, LowBatteryAction};
 use super::follow_target::{FollowAltitude, FollowConfig, FollowLimits};
 use super::leg::LegLimits;
-use super::manual::ManualLimits;
+use super::manual::{AcroRates, AttitudeLimits, ManualLimits, ThrottleCurve};
 use super::orbit::{OrbitSettings, OrbitYaw};
 use super::params::{ParamDef, Params};
 
@@ -110,6 +110,19 @@ pub struct Settings {
     pub rcl_except: u32,
     /// MPC_THR_HOVER: the normalised thrust that holds the weight level, 0..1.
     pub thr_hover: f64,
+    /// MPC_THR_CURVE: the throttle curve of Stabilized and Manual (0 rescaled to hover at
+    /// the centre, 1 linear).
+    pub thr_curve: i64,
+    /// MPC_MANTHR_MIN: the collective of the throttle stick at the bottom, normalised.
+    pub manthr_min: f64,
+    /// MPC_THR_MAX: the collective of the throttle stick at the top, normalised.
+    pub thr_max: f64,
+    /// MC_ACRO_R_MAX, MC_ACRO_P_MAX, MC_ACRO_Y_MAX: Acro's full-stick rates, deg/s.
+    pub acro_max: [f64; 3],
+    /// MC_ACRO_EXPO, MC_ACRO_EXPO_Y: Acro's stick curves.
+    pub acro_expo: [f64; 2],
+    /// MC_ACRO_SUPEXPO, MC_ACRO_SUPEXPOY: Acro's super-expo factors.
+    pub acro_superexpo: [f64; 2],
     /// FLW_TGT_*: how Follow Target follows.
     pub follow: FollowConfig,
     /// The flight pack (BAT1_*), its warning levels (BAT_*_THR) and COM_LOW_BAT_ACT.
@@ -164,6 +177,20 @@ pub fn own_params(sysid: u8, hover: f64) -> Vec<ParamDef> {
         ParamDef::real("MPC_Z_MAN_EXPO", 0.6, 0.0, 1.0),
         ParamDef::real("MPC_YAW_EXPO", 0.6, 0.0, 1.0),
         ParamDef::real("MPC_JERK_MAX", 8.0, 0.5, 500.0),
+        // manual throttle (Stabilized, Manual, Acro): PX4's names, defaults and ranges
+        ParamDef::int("MPC_THR_CURVE", 0, 0, 1),
+        ParamDef::real("MPC_MANTHR_MIN", 0.08, 0.0, 1.0),
+        ParamDef::real("MPC_THR_MAX", 1.0, 0.0, 1.0),
+        // Acro: PX4's names, curves and ranges but for the rates: PX4's 720 deg/s (540 yaw)
+        // are beyond the X-4's attitude reference (104 deg/s of roll and pitch, 34 deg/s of
+        // yaw, its yaw authority 28 times weaker), which would cap them unannounced
+        ParamDef::real("MC_ACRO_R_MAX", 100.0, 0.0, 100.0),
+        ParamDef::real("MC_ACRO_P_MAX", 100.0, 0.0, 100.0),
+        ParamDef::real("MC_ACRO_Y_MAX", 30.0, 0.0, 30.0),
+        ParamDef::real("MC_ACRO_EXPO", 0.69, 0.0, 1.0),
+        ParamDef::real("MC_ACRO_EXPO_Y", 0.69, 0.0, 1.0),
+        ParamDef::real("MC_ACRO_SUPEXPO", 0.7, 0.0, 0.95),
+        ParamDef::real("MC_ACRO_SUPEXPOY", 0.7, 0.0, 0.95),
         // link-loss failsafes (failsafe.rs): PX4's names, defaults and ranges; NAV_DLL_ACT
         // stops at 3 (Land), the last action this vehicle flies
         ParamDef::real("COM_DL_LOSS_T", 10.0, 5.0, 300.0),
@@ -249,6 +276,27 @@ impl Settings {
         }
     }
 
+    /// The attitude stick modes' limits (Stabilized, Manual, Acro).
+    pub(super) fn attitude_limits(&self) -> AttitudeLimits {
+        AttitudeLimits {
+            tilt_max: self.man_tilt_max.to_radians(),
+            yaw_rate_max: self.man_yaw_max.to_radians(),
+            throttle: ThrottleCurve {
+                curve: self.thr_curve,
+                min: self.manthr_min,
+                hover: self.thr_hover,
+                max: self.thr_max,
+            },
+            acro: AcroRates {
+                max: nalgebra::Vector3::from(self.acro_max).map(f64::to_radians),
+                expo: self.acro_expo[0],
+                expo_yaw: self.acro_expo[1],
+                superexpo: self.acro_superexpo[0],
+                superexpo_yaw: self.acro_superexpo[1],
+            },
+        }
+    }
+
     /// How Follow Target's reference may close on the follow point.
     pub fn follow_limits(&self) -> FollowLimits {
         FollowLimits {
@@ -326,6 +374,16 @@ impl Settings {
             rcl_action: v("NAV_RCL_ACT", 2.0),
             rcl_except: v("COM_RCL_EXCEPT", 4.0).clamp(0.0, 31.0) as u32,
             thr_hover: v("MPC_THR_HOVER", 0.5),
+            thr_curve: v("MPC_THR_CURVE", 0.0) as i64,
+            manthr_min: v("MPC_MANTHR_MIN", 0.08),
+            thr_max: v("MPC_THR_MAX", 1.0),
+            acro_max: [
+                v("MC_ACRO_R_MAX", 100.0),
+                v("MC_ACRO_P_MAX", 100.0),
+                v("MC_ACRO_Y_MAX", 30.0),
+            ],
+            acro_expo: [v("MC_ACRO_EXPO", 0.69), v("MC_ACRO_EXPO_Y", 0.69)],
+            acro_superexpo: [v("MC_ACRO_SUPEXPO", 0.7), v("MC_ACRO_SUPEXPOY", 0.7)],
             follow: FollowConfig {
                 distance: v("FLW_TGT_DST", 8.0),
                 height: v("FLW_TGT_HT", 8.0),

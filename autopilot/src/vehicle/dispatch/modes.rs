@@ -112,7 +112,11 @@ impl Vehicle {
                     self.power.spin_up_if_armed(now);
                 }
             }
-            FlightMode::Position | FlightMode::Altitude => return self.enter_manual(mode, now),
+            FlightMode::Position
+            | FlightMode::Altitude
+            | FlightMode::Stabilized
+            | FlightMode::Manual
+            | FlightMode::Acro => return self.enter_manual(mode, now),
             // PX4's orbit task on its defaults (1 m radius, 1 m/s, the vehicle on its circle)
             FlightMode::Orbit => return self.orbit(None, None, None, None, None, now),
             FlightMode::FollowTarget => return self.follow_target(now),

@@ -70,6 +70,7 @@ pub(super) const FOLLOW_ALT: &[(i32, &str)] = &[
         "3D Tracking: Track target's altitude (be aware that GPS altitude bias usually makes this useless)",
     ),
 ];
+pub(super) const THR_CURVE: &[(i32, &str)] = &[(0, "Rescale to hover thrust"), (1, "No Rescale")];
 pub(super) const ON_OFF: &[(i32, &str)] = &[(0, "Disabled"), (1, "Enabled")];
 pub(super) const DRYDEN: &[(i32, &str)] =
     &[(0, "Off"), (1, "Light"), (2, "Moderate"), (3, "Severe")];
