@@ -48,6 +48,7 @@ class Connect:
         self.report: dict = {"sysid": sysid, "steps": {}}
         self.ftp_seq = 0
         self.ftp_req = None
+        self.ftp_payload = None
 
     def close(self):
         self.conn.close()
@@ -115,8 +116,21 @@ class Connect:
         self.ftp_req = opcode
         size = len(data) if size is None else size
         hdr = struct.pack("<HBBBBBBI", self.ftp_seq, 0, opcode, size, 0, 0, 0, offset)
-        payload = (hdr + data).ljust(251, b"\0")
-        self.conn.mav.file_transfer_protocol_send(0, self.sysid, 1, list(payload))
+        self.ftp_payload = list((hdr + data).ljust(251, b"\0"))
+        self.conn.mav.file_transfer_protocol_send(0, self.sysid, 1, self.ftp_payload)
+
+    def ftp_request(self, opcode, data=b"", offset=0, size=None, tries=3):
+        """One request and its reply, sent again unchanged (the same sequence number) when
+        no reply comes, as QGroundControl retries: the server answers a repeated request
+        with the reply it gave, so a reply that was only slow is not taken for a second
+        Open (which would find the session busy)."""
+        self.ftp(opcode, data, offset, size)
+        for attempt in range(tries):
+            r = self.ftp_reply()
+            if r is not None or attempt == tries - 1:
+                return r
+            self.conn.mav.file_transfer_protocol_send(0, self.sysid, 1, self.ftp_payload)
+        return None
 
     def ftp_reply(self, timeout=None):
         """The reply to the last request sent, as QGroundControl matches it: the opcode it
@@ -139,12 +153,7 @@ class Connect:
 
     def ftp_download(self, path: str) -> bytes:
         """OpenFileRO, BurstReadFile until the end (gaps read again one by one), Terminate."""
-        r = None
-        for _ in range(3):
-            self.ftp(OPEN_RO, path.encode() + b"\0")
-            r = self.ftp_reply()
-            if r is not None:
-                break
+        r = self.ftp_request(OPEN_RO, path.encode() + b"\0")
         if r is None or r["op"] != ACK:
             raise StepFailed(f"FTP open {path}: {r}")
         size = struct.unpack("<I", r["data"][:4])[0]
@@ -166,13 +175,11 @@ class Connect:
                     break
         for off in range(0, size, 239):
             if off not in have:
-                self.ftp(READ, offset=off, size=239)
-                r = self.ftp_reply()
+                r = self.ftp_request(READ, offset=off, size=239)
                 if r is None or r["op"] != ACK:
                     raise StepFailed(f"FTP read {path} at {off}: {r}")
                 data[off:off + r["size"]] = r["data"]
-        self.ftp(TERMINATE)
-        self.ftp_reply()
+        self.ftp_request(TERMINATE)
         return bytes(data)
 
     # -- the steps, in QGroundControl's order
