@@ -18,8 +18,13 @@ use std::net::SocketAddr;
 impl Endpoint {
     async fn ack(&mut self, to: &ReplyTo, command: u16, result: u8) {
         let own = self.tel().system_id;
-        self.seq = self.seq.wrapping_add(1);
-        let f = command_ack(own, self.seq, command, result, (to.system, to.component));
+        let f = command_ack(
+            own,
+            self.next_seq(),
+            command,
+            result,
+            (to.system, to.component),
+        );
         self.raw_to(&f, to.peer).await;
     }
 
@@ -133,7 +138,10 @@ impl Endpoint {
                 interval_us,
             } => {
                 let now = self.now_us();
-                let ok = self.streams.set_interval(message, interval_us, now).is_ok();
+                let ok = self
+                    .streams
+                    .with(|s| s.set_interval(message, interval_us, now))
+                    .is_ok();
                 self.ack(&to, 511, if ok { 0 } else { 3 }).await;
                 if !ok {
                     let why = format!("Message {message} is not streamed by this vehicle");
@@ -225,7 +233,8 @@ impl Endpoint {
                 start,
             } => {
                 let now = self.now_us();
-                self.streams.request_data_stream(id, hz, start, now);
+                self.streams
+                    .with(|s| s.request_data_stream(id, hz, start, now));
                 let m = MavMessage::DATA_STREAM(mav::DATA_STREAM_DATA {
                     message_rate: if start { hz } else { 0 },
                     stream_id: data_stream_id(id),

@@ -1,16 +1,20 @@
 //! One link of one vehicle: a bound UDP socket, its peers, its streams and its mission
 //! transfers. Datagrams are decoded one by one (MAVLink 1 or 2, malformed bytes skipped),
-//! requests go to the host without waiting, replies go to the asker, telemetry to all.
+//! requests go to the host without waiting, replies go to the asker, events to all. The
+//! telemetry streams are sent by [`super::streamer`] on the vehicle's clock; the endpoint
+//! keeps their rates ([`StreamTap`]) and tells the streamer where its peers are.
 
+use super::due::StreamTap;
 use super::frames::{command_ack, encode};
 use super::heartbeats::{HeartbeatGate, classify};
 use super::host::{Outgoing, ReplyTo, Request, VehicleLink};
 use super::inbound::{Decoded, Inbound, ReplyKind, addressed_to, decode_datagram_with, translate};
+use super::latest::LatestTelemetry;
 use super::outbound::AUTOPILOT_COMPONENT;
+use super::outlet::Outlet;
 use super::peers::PeerTable;
-use super::rates::{LinkKind, Streams};
+use super::rates::LinkKind;
 use super::setpoints::SenderClock;
-use super::tlog::Tlog;
 use super::transfer::Transfers;
 use crate::vehicle::{TangentPlane, Telemetry, VehicleCommand};
 use mavlink::dialects::common::MavMessage;
@@ -20,8 +24,9 @@ use std::time::{Duration, Instant};
 use tokio::net::UdpSocket;
 use tokio::sync::{broadcast, watch};
 
-/// How often streams are checked (the fastest default stream is 100 Hz).
-const TICK: Duration = Duration::from_millis(2);
+/// How often the endpoint looks after its housekeeping: transfer retries (every 500 ms),
+/// silent peers, the log's flush. Telemetry does not wait on it.
+const TICK: Duration = Duration::from_millis(50);
 
 /// What one endpoint needs to know.
 #[derive(Debug, Clone)]
@@ -59,36 +64,33 @@ pub(super) struct Endpoint {
     pub(super) cfg: EndpointConfig,
     pub(super) sock: UdpSocket,
     pub(super) peers: PeerTable,
-    pub(super) streams: Streams,
-    pub(super) seq: u8,
+    pub(super) streams: Arc<StreamTap>,
+    pub(super) out: Arc<Outlet>,
     pub(super) text_id: u16,
     pub(super) transfers: Transfers,
-    pub(super) tlog: Option<Tlog>,
-    pub(super) epoch: Instant,
     pub(super) last_notice: Option<Instant>,
     pub(super) beats: HeartbeatGate,
     pub(super) requests: tokio::sync::mpsc::Sender<Request>,
-    pub(super) telemetry: watch::Receiver<Telemetry>,
+    pub(super) telemetry: LatestTelemetry,
     pub(super) ftp: super::ftp::FtpServer,
 }
 
-/// Runs one link until `shutdown` turns true. `sock` is bound already.
+/// Runs one link until `shutdown` turns true. `sock` is bound already; `out` shares its
+/// sending side with the telemetry streamer.
 pub async fn run(
     cfg: EndpointConfig,
     sock: UdpSocket,
     link: VehicleLink,
-    tlog: Option<Tlog>,
+    out: Arc<Outlet>,
     mut shutdown: watch::Receiver<bool>,
 ) {
     let mut outbox = link.outbox.subscribe();
     let mut ep = Endpoint {
         peers: PeerTable::new(cfg.push),
-        streams: Streams::new(cfg.kind),
-        seq: 0,
+        streams: link.tap(cfg.kind).clone(),
+        out,
         text_id: 0,
         transfers: Transfers::default(),
-        tlog,
-        epoch: Instant::now(),
         last_notice: None,
         beats: HeartbeatGate::default(),
         requests: link.requests,
@@ -103,7 +105,6 @@ pub async fn run(
     let mut buf = vec![0u8; 65_536];
     let mut tick = tokio::time::interval(TICK);
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let mut due = Vec::new();
     loop {
         tokio::select! {
             r = ep.sock.recv_from(&mut buf) => {
@@ -113,7 +114,7 @@ pub async fn run(
                     ep.datagram(data, from).await;
                 }
             }
-            _ = tick.tick() => ep.tick(&mut due).await,
+            _ = tick.tick() => ep.tick().await,
             out = outbox.recv() => match out {
                 Ok(o) => ep.outgoing(&o).await,
                 Err(broadcast::error::RecvError::Lagged(_)) => {}
@@ -122,14 +123,18 @@ pub async fn run(
             _ = shutdown.changed() => break,
         }
     }
-    if let Some(t) = ep.tlog.as_mut() {
-        t.flush();
-    }
+    ep.out.flush_log(true);
 }
 
 impl Endpoint {
+    /// The vehicle's time (µs since boot): the clock the streams are scheduled on.
     pub(super) fn now_us(&self) -> u64 {
-        self.epoch.elapsed().as_micros() as u64
+        self.telemetry.borrow().time.0
+    }
+
+    /// The link's next sequence number.
+    pub(super) fn next_seq(&self) -> u8 {
+        self.out.next_seq()
     }
 
     pub(super) fn tel(&self) -> Telemetry {
@@ -139,8 +144,7 @@ impl Endpoint {
     /// Encodes `msg` from this vehicle's autopilot component.
     pub(super) fn frame(&mut self, msg: &MavMessage) -> Vec<u8> {
         let sys = self.tel().system_id;
-        self.seq = self.seq.wrapping_add(1);
-        encode(sys, AUTOPILOT_COMPONENT, self.seq, msg)
+        encode(sys, AUTOPILOT_COMPONENT, self.next_seq(), msg)
     }
 
     /// Sends `msg` to `to`.
@@ -150,10 +154,9 @@ impl Endpoint {
     }
 
     pub(super) async fn raw_to(&mut self, f: &[u8], to: SocketAddr) {
-        let f = &self.seal(f)[..];
-        if let Some(t) = self.tlog.as_mut() {
-            t.write(f);
-        }
+        let sealed = self.out.seal(f);
+        let f = sealed.as_deref().unwrap_or(f);
+        self.out.log(f);
         if let Err(e) = self.sock.send_to(f, to).await {
             // a UDP send can fail for one peer (unreachable, buffer full); the link goes on
             tracing::debug!("send to {to} failed: {e}");
@@ -163,10 +166,8 @@ impl Endpoint {
     /// Sends `msg` to every peer.
     pub(super) async fn broadcast(&mut self, msg: &MavMessage) {
         let f = self.frame(msg);
-        let f = self.seal(&f);
-        if let Some(t) = self.tlog.as_mut() {
-            t.write(&f);
-        }
+        let f = self.out.seal(&f).unwrap_or(f);
+        self.out.log(&f);
         let targets: Vec<SocketAddr> = self.peers.targets().collect();
         for to in targets {
             if let Err(e) = self.sock.send_to(&f, to).await {
@@ -179,22 +180,21 @@ impl Endpoint {
         if !self.peers.admit(from, Instant::now()) {
             return;
         }
-        if let Some(t) = self.tlog.as_mut() {
-            t.write(data);
-        }
+        self.out.log(data);
         let own = self.tel().system_id;
         let signing = self.cfg.signing.clone();
         let clock = super::signing::clock_now();
         // with a key, unsigned or badly signed frames end here: no peer learned, no reply
         let mut genuine = |whole: &[u8]| signing.verify(whole, clock);
         for f in decode_datagram_with(data, own, &mut genuine) {
-            self.peers.heard(from, f.system, Instant::now());
+            if self.peers.heard(from, f.system, Instant::now()) {
+                self.out.set_targets(self.peers.targets());
+            }
             match f.decoded {
                 Decoded::Message(msg) => self.message(*msg, from, f.system, f.component).await,
                 Decoded::UnknownCommand(cmd) => {
                     // a COMMAND_* whose id the dialect does not know: answer UNSUPPORTED
-                    self.seq = self.seq.wrapping_add(1);
-                    let ack = command_ack(own, self.seq, cmd, 3, (f.system, f.component));
+                    let ack = command_ack(own, self.next_seq(), cmd, 3, (f.system, f.component));
                     self.raw_to(&ack, from).await;
                     let why = format!("Command {cmd} is not supported");
                     self.text_to(crate::vehicle::Severity::Error, &why, from)
@@ -330,30 +330,23 @@ impl Endpoint {
             && let ReplyKind::CommandAck(cmd) = reply.kind
         {
             let own = self.tel().system_id;
-            self.seq = self.seq.wrapping_add(1);
-            let f = command_ack(own, self.seq, cmd, 1, (reply.system, reply.component));
+            let f = command_ack(
+                own,
+                self.next_seq(),
+                cmd,
+                1,
+                (reply.system, reply.component),
+            );
             self.raw_to(&f, reply.peer).await;
         }
     }
 
-    async fn tick(&mut self, due: &mut Vec<u32>) {
-        let now = self.now_us();
-        self.peers.expire(Instant::now());
-        self.streams.due(now, due);
-        let t = self.tel();
-        let unix = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_micros() as u64);
-        let ids: Vec<u32> = due.clone();
-        for id in ids {
-            if let Some(m) = super::outbound::stream(id, &t, &self.cfg.plane, unix) {
-                self.broadcast(&m).await;
-            }
+    async fn tick(&mut self) {
+        if self.peers.expire(Instant::now()) > 0 {
+            self.out.set_targets(self.peers.targets());
         }
         self.transfer_timeouts().await;
-        if let Some(tl) = self.tlog.as_mut() {
-            tl.maybe_flush();
-        }
+        self.out.flush_log(false);
     }
 
     async fn outgoing(&mut self, o: &Arc<Outgoing>) {

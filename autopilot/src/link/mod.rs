@@ -7,6 +7,7 @@
 
 mod answers;
 pub mod component_metadata;
+pub mod due;
 pub mod endpoint;
 pub mod frames;
 pub mod ftp;
@@ -14,8 +15,10 @@ pub mod handshake;
 pub mod heartbeats;
 pub mod host;
 pub mod inbound;
+pub mod latest;
 pub mod mav_cmd;
 pub mod outbound;
+pub mod outlet;
 pub mod peers;
 pub mod ports;
 pub mod rates;
@@ -23,5 +26,6 @@ pub mod serve;
 pub mod setpoints;
 pub mod signing;
 pub mod standard_modes;
+pub mod streamer;
 pub mod tlog;
 mod transfer;

@@ -429,13 +429,14 @@ pub fn mode_request(base: f32, main: f32, sub: f32) -> Option<FlightMode> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::hal::TimeUs;
     use crate::vehicle::MissionProgress;
     use nalgebra::{UnitQuaternion, Vector3};
 
-    fn tel(armed: bool) -> Telemetry {
+    /// A vehicle at rest 3 m up, at 1.5 s since boot (for the link's tests).
+    pub(crate) fn tel(armed: bool) -> Telemetry {
         Telemetry {
             time: TimeUs(1_500_000),
             system_id: 2,

@@ -1,7 +1,8 @@
 //! Telemetry streams of one link and their rates: PX4's defaults for the link's kind,
 //! changed by SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM on that link only (as PX4).
 
-use std::collections::BTreeMap;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// MAVLink message ids the vehicle streams.
 pub mod ids {
@@ -139,12 +140,47 @@ pub enum RateError {
     Unsupported,
 }
 
-/// The schedule of every stream of one link; times in µs of a monotonic clock.
+/// The schedule of every stream of one link, on the vehicle's clock (µs since boot, the
+/// clock of every `time_boot_ms` the link sends): a stream at interval T is due when vehicle
+/// time reaches its next due time, which then moves on by exactly T. The due times sit in a
+/// heap, so [`Streams::next_due`] is one look and a stream that is off or not yet due costs
+/// nothing however often the vehicle steps.
 #[derive(Debug, Clone)]
 pub struct Streams {
     kind: LinkKind,
-    /// message id → (interval µs or None when off, next due time µs)
-    streams: BTreeMap<u32, (Option<u64>, u64)>,
+    /// One per message of the link's profile, in [`default_rates`] order (a [`DueSet`] bit).
+    slots: Vec<Slot>,
+    /// (due time µs, slot, generation): the soonest first; entries of an older generation
+    /// than their slot's were superseded by an interval change and are skipped.
+    heap: BinaryHeap<Reverse<(u64, u8, u32)>>,
+}
+
+/// One stream's schedule.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    interval: Option<u64>,
+    generation: u32,
+}
+
+/// The streams of one link due at one vehicle time: bits over the link's profile, in
+/// [`default_rates`] order (every profile has fewer than 32 messages).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DueSet(pub u32);
+
+impl DueSet {
+    /// Whether no stream is due.
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    /// The message ids due, in profile order.
+    pub fn ids(self, kind: LinkKind) -> impl Iterator<Item = u32> {
+        default_rates(kind)
+            .iter()
+            .enumerate()
+            .filter(move |(k, _)| self.0 & (1 << k) != 0)
+            .map(|(_, &(id, _))| id)
+    }
 }
 
 fn interval(hz: f64) -> Option<u64> {
@@ -152,23 +188,37 @@ fn interval(hz: f64) -> Option<u64> {
 }
 
 impl Streams {
-    /// The default profile of `kind`.
+    /// The default profile of `kind`, every stream first due at vehicle time 0.
     pub fn new(kind: LinkKind) -> Self {
-        let streams = default_rates(kind)
-            .iter()
-            .map(|&(id, hz)| (id, (interval(hz), 0)))
-            .collect();
-        Streams { kind, streams }
+        let mut s = Streams {
+            kind,
+            slots: Vec::new(),
+            heap: BinaryHeap::new(),
+        };
+        for (k, &(_, hz)) in default_rates(kind).iter().enumerate() {
+            s.slots.push(Slot {
+                interval: interval(hz),
+                generation: 0,
+            });
+            if interval(hz).is_some() {
+                s.heap.push(Reverse((0, k as u8, 0)));
+            }
+        }
+        s
     }
 
-    /// SET_MESSAGE_INTERVAL: `interval_us` −1 stops the stream, 0 restores its default,
-    /// positive sets it.
+    fn slot_of(&self, id: u32) -> Option<usize> {
+        default_rates(self.kind).iter().position(|(m, _)| *m == id)
+    }
+
+    /// SET_MESSAGE_INTERVAL at vehicle time `now`: `interval_us` −1 stops the stream, 0
+    /// restores its default, positive sets it (at least 1 ms, the vehicle's step). A running
+    /// stream is next due at `now`, as PX4 sends the first message of a new interval at once.
     pub fn set_interval(&mut self, id: u32, interval_us: f64, now: u64) -> Result<(), RateError> {
+        let k = self.slot_of(id).ok_or(RateError::Unsupported)?;
         let default = default_rates(self.kind)
-            .iter()
-            .find(|(m, _)| *m == id)
-            .map(|&(_, hz)| interval(hz))
-            .ok_or(RateError::Unsupported)?;
+            .get(k)
+            .and_then(|&(_, hz)| interval(hz));
         let new = if !interval_us.is_finite() || interval_us < 0.0 {
             None
         } else if interval_us == 0.0 {
@@ -176,13 +226,22 @@ impl Streams {
         } else {
             Some((interval_us.round() as u64).max(1000))
         };
-        self.streams.insert(id, (new, now));
+        let Some(slot) = self.slots.get_mut(k) else {
+            return Err(RateError::Unsupported);
+        };
+        slot.interval = new;
+        slot.generation = slot.generation.wrapping_add(1);
+        if new.is_some() {
+            self.heap.push(Reverse((now, k as u8, slot.generation)));
+        }
         Ok(())
     }
 
     /// The interval of stream `id` in µs (None: off or unknown), for MESSAGE_INTERVAL.
     pub fn interval_of(&self, id: u32) -> Option<u64> {
-        self.streams.get(&id).and_then(|s| s.0)
+        self.slot_of(id)
+            .and_then(|k| self.slots.get(k))
+            .and_then(|s| s.interval)
     }
 
     /// REQUEST_DATA_STREAM: every message of `stream_id` at `hz` (0 or `stop` turns it off).
@@ -201,22 +260,48 @@ impl Streams {
         ids.len()
     }
 
-    /// The messages due at `now`, each rescheduled one interval later (never more than one
-    /// interval behind, so a stall does not cause a burst).
-    pub fn due(&mut self, now: u64, out: &mut Vec<u32>) {
-        out.clear();
-        for (&id, (iv, next)) in self.streams.iter_mut() {
-            if let Some(iv) = *iv
-                && now >= *next
+    /// The soonest due time of any running stream (vehicle µs), `u64::MAX` when all are off.
+    pub fn next_due(&mut self) -> u64 {
+        self.drop_superseded();
+        self.heap.peek().map_or(u64::MAX, |Reverse((t, ..))| *t)
+    }
+
+    fn drop_superseded(&mut self) {
+        while let Some(&Reverse((_, k, g))) = self.heap.peek() {
+            if self
+                .slots
+                .get(usize::from(k))
+                .is_some_and(|s| s.generation == g)
             {
-                out.push(id);
-                *next = if now - *next > iv {
-                    now + iv
-                } else {
-                    *next + iv
-                };
+                return;
             }
+            self.heap.pop();
         }
+    }
+
+    /// The streams due at vehicle time `now`, each moved on by one interval from the due
+    /// time it had (so the spacing in vehicle time is exact whatever the stepping), or to one
+    /// interval after `now` when it has fallen a whole interval behind (a stream whose
+    /// interval is shorter than the step, or a clock that jumped), never a burst.
+    pub fn due(&mut self, now: u64) -> DueSet {
+        let mut set = 0u32;
+        loop {
+            self.drop_superseded();
+            let Some(&Reverse((t, k, g))) = self.heap.peek() else {
+                break;
+            };
+            if t > now {
+                break;
+            }
+            self.heap.pop();
+            let Some(iv) = self.slots.get(usize::from(k)).and_then(|s| s.interval) else {
+                continue;
+            };
+            set |= 1 << k;
+            let next = if now >= t + iv { now + iv } else { t + iv };
+            self.heap.push(Reverse((next, k, g)));
+        }
+        DueSet(set)
     }
 }
 
@@ -224,26 +309,79 @@ impl Streams {
 mod tests {
     use super::*;
 
+    /// Runs `steps` 1 ms steps from 0 and returns the vehicle times (µs) at which `id` was due.
+    fn times_due(s: &mut Streams, id: u32, steps: u64) -> Vec<u64> {
+        (0..steps)
+            .map(|k| k * 1000)
+            .filter(|&t| s.due(t).ids(LinkKind::Api).any(|m| m == id))
+            .collect()
+    }
+
     #[test]
     fn an_interval_set_is_kept_and_a_stall_does_not_burst() {
         let mut s = Streams::new(LinkKind::Gcs);
         s.set_interval(ATTITUDE, 100_000.0, 0).unwrap();
         assert_eq!(s.set_interval(9999, 1e5, 0), Err(RateError::Unsupported));
-        let mut out = Vec::new();
         let mut n = 0;
         for t in (0..1_000_000).step_by(5_000) {
-            s.due(t, &mut out);
-            n += out.iter().filter(|&&m| m == ATTITUDE).count();
+            n += s
+                .due(t)
+                .ids(LinkKind::Gcs)
+                .filter(|&m| m == ATTITUDE)
+                .count();
         }
         assert_eq!(n, 10);
-        s.due(5_000_000, &mut out);
-        s.due(5_000_001, &mut out);
-        assert!(!out.contains(&ATTITUDE));
+        assert!(s.due(5_000_000).ids(LinkKind::Gcs).any(|m| m == ATTITUDE));
+        assert!(!s.due(5_000_001).ids(LinkKind::Gcs).any(|m| m == ATTITUDE));
         s.set_interval(ATTITUDE, -1.0, 0).unwrap();
         assert_eq!(s.interval_of(ATTITUDE), None);
         s.set_interval(ATTITUDE, 0.0, 0).unwrap();
         assert_eq!(s.interval_of(ATTITUDE), Some(50_000));
         assert_eq!(s.request_data_stream(10, 4, true, 0), 2);
         assert_eq!(s.interval_of(ATTITUDE_QUATERNION), Some(250_000));
+    }
+
+    #[test]
+    fn due_times_are_exact_in_vehicle_time() {
+        // ATTITUDE at PX4's 100 Hz on the API link: one second of 1 ms steps gives 100
+        // samples exactly 10 ms apart, whatever the wall clock did meanwhile
+        let mut s = Streams::new(LinkKind::Api);
+        let t = times_due(&mut s, ATTITUDE, 1000);
+        assert_eq!(t.len(), 100);
+        assert!(t.windows(2).all(|w| w[1] - w[0] == 10_000), "{t:?}");
+        // 30 Hz does not divide the 1 ms step: 33 or 34 ms apart, 30 in a second, no drift
+        let mut s = Streams::new(LinkKind::Api);
+        let t = times_due(&mut s, LOCAL_POSITION_NED, 10_000);
+        assert_eq!(t.len(), 300);
+        assert!(t.windows(2).all(|w| matches!(w[1] - w[0], 33_000 | 34_000)));
+        assert_eq!(t[299], 9_967_000); // 299 intervals of 33 333 µs, rounded up to a step
+    }
+
+    #[test]
+    fn the_next_due_time_skips_what_is_off_and_a_new_interval_starts_now() {
+        let mut s = Streams::new(LinkKind::Gcs);
+        assert_eq!(s.next_due(), 0);
+        let first = s.due(0);
+        // every stream of the GCS profile that is on, HIGHRES_IMU (0 Hz) not among them
+        assert!(!first.ids(LinkKind::Gcs).any(|m| m == HIGHRES_IMU));
+        assert!(first.ids(LinkKind::Gcs).any(|m| m == HEARTBEAT));
+        assert_eq!(s.next_due(), 50_000); // ATTITUDE at 20 Hz
+        assert!(s.due(49_999).is_empty());
+        s.set_interval(HIGHRES_IMU, 2_000.0, 60_500).unwrap();
+        assert_eq!(s.next_due(), 50_000);
+        s.due(50_000);
+        assert_eq!(s.next_due(), 60_500);
+        let t: Vec<u64> = (60..70)
+            .map(|k| k * 1000)
+            .filter(|&t| s.due(t).ids(LinkKind::Gcs).any(|m| m == HIGHRES_IMU))
+            .collect();
+        // due at 60.5 ms (seen at the 61 ms step), then every 2 ms of vehicle time
+        assert_eq!(t, vec![61_000, 63_000, 65_000, 67_000, 69_000]);
+        // every stream off: nothing is ever due
+        for &(id, _) in default_rates(LinkKind::Gcs) {
+            s.set_interval(id, -1.0, 0).unwrap();
+        }
+        assert_eq!(s.next_due(), u64::MAX);
+        assert!(s.due(u64::MAX - 1).is_empty());
     }
 }

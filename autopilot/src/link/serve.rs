@@ -1,11 +1,14 @@
-//! Every vehicle's two links, bound and run until shutdown.
+//! Every vehicle's two links, bound and run until shutdown, and the one thread that streams
+//! their telemetry.
 
 use super::component_metadata::default_sandbox;
 use super::endpoint::{EndpointConfig, VehicleFiles, run};
 use super::host::VehicleLink;
+use super::outlet::Outlet;
 use super::ports::PortPlan;
 use super::rates::LinkKind;
 use super::signing::Signing;
+use super::streamer::{self, VehicleOutlets};
 use super::tlog::Tlog;
 use crate::vehicle::TangentPlane;
 use std::path::PathBuf;
@@ -60,6 +63,8 @@ pub async fn serve_signed(
     shutdown: watch::Receiver<bool>,
 ) -> std::io::Result<()> {
     let mut tasks = JoinSet::new();
+    let mut outlets: Vec<Option<VehicleOutlets>> = Vec::new();
+    let mut due = None;
     for ((v, (api, gcs)), link) in plan.vehicles.iter().zip(sockets).zip(links) {
         let files = files.get(v.index).cloned().unwrap_or_else(|| {
             Arc::new(VehicleFiles {
@@ -78,7 +83,10 @@ pub async fn serve_signed(
             telemetry: link.telemetry.clone(),
             outbox: link.outbox.clone(),
             requests: link.requests.clone(),
+            streams: link.streams.clone(),
+            due: link.due.clone(),
         };
+        due.get_or_insert_with(|| link.due.clone());
         let cfg = |kind, push| EndpointConfig {
             index: v.index,
             kind,
@@ -88,21 +96,45 @@ pub async fn serve_signed(
             leader_system: plan.leader_system,
             files: files.clone(),
         };
+        // the streamer sends on a second handle of the same socket
+        let outlet = |sock: UdpSocket, kind, push, tlog| -> std::io::Result<_> {
+            let std = sock.into_std()?;
+            let out = Outlet::new(kind, plane, signing.clone(), std.try_clone()?, push, tlog);
+            Ok((UdpSocket::from_std(std)?, Arc::new(out)))
+        };
+        let (api, api_out) = outlet(api, LinkKind::Api, v.api_push, None)?;
+        let (gcs, gcs_out) = outlet(gcs, LinkKind::Gcs, v.gcs_push, tlog)?;
+        if outlets.len() <= v.index {
+            outlets.resize(v.index + 1, None);
+        }
+        if let Some(slot) = outlets.get_mut(v.index) {
+            *slot = Some([api_out.clone(), gcs_out.clone()]);
+        }
         tasks.spawn(run(
             cfg(LinkKind::Api, v.api_push),
             api,
             api_link,
-            None,
+            api_out,
             shutdown.clone(),
         ));
         tasks.spawn(run(
             cfg(LinkKind::Gcs, v.gcs_push),
             gcs,
             link,
-            tlog,
+            gcs_out,
             shutdown.clone(),
         ));
     }
+    let sender = match &due {
+        Some(q) => Some(streamer::spawn(q.clone(), outlets)?),
+        None => None,
+    };
     while tasks.join_next().await.is_some() {}
+    if let (Some(q), Some(s)) = (due, sender) {
+        q.close();
+        if s.join().is_err() {
+            tracing::warn!("the telemetry sender panicked");
+        }
+    }
     signing.save()
 }

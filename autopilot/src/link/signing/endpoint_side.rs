@@ -1,23 +1,14 @@
-//! The endpoint's side of signing ([`super`]): every frame it sends is sealed here, every
+//! The endpoint's side of signing ([`super`]): every frame it sends is sealed by its outlet
+//! ([`crate::link::outlet::Outlet::seal`]), every
 //! frame it reads was verified in [`crate::link::inbound::decode_datagram_with`],
 //! and SETUP_SIGNING is honoured only from loopback while the vehicle is disarmed.
 
 use crate::link::endpoint::Endpoint;
-use crate::link::rates::LinkKind;
 use crate::vehicle::Severity;
 use mavlink::dialects::common::SETUP_SIGNING_DATA;
 use std::net::SocketAddr;
 
 impl Endpoint {
-    /// `f` signed with the swarm key (unchanged without one).
-    pub(in crate::link) fn seal(&self, f: &[u8]) -> Vec<u8> {
-        let link = match self.cfg.kind {
-            LinkKind::Api => 0,
-            LinkKind::Gcs => 1,
-        };
-        self.cfg.signing.seal(f, link)
-    }
-
     /// SETUP_SIGNING from `from`: a new key for the swarm, or a refusal saying why.
     pub(in crate::link) async fn setup_signing(
         &mut self,
