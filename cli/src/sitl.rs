@@ -65,6 +65,12 @@ pub struct SitlArgs {
     /// process in the temporary directory.
     #[arg(long, value_name = "FOLDER")]
     ftp_root: Option<PathBuf>,
+    /// The folder of the vehicles' flight logs (ULog, as PX4 SITL writes them): vehicle s
+    /// logs each flight, arming to disarming (SDLOG_MODE), into
+    /// FOLDER/vehicle-s/YYYY-MM-DD/HH_MM_SS.ulg and serves them over MAVLink's log protocol.
+    /// Default: a folder of this process in the temporary directory.
+    #[arg(long, value_name = "FOLDER")]
+    log_dir: Option<PathBuf>,
     /// MAVLink 2 signing: the swarm's 32-byte secret key as 64 hex digits (e.g. `openssl rand
     /// -hex 32 > swarm.key`). Unsigned or wrongly signed messages are then dropped, every
     /// message sent is signed, and the timestamp is kept in FILE.timestamp across restarts.
@@ -301,6 +307,7 @@ pub fn main(args: SitlArgs) -> Result<(), CliError> {
         tlog: args.tlog.clone(),
         signing,
         ftp_root: args.ftp_root.clone(),
+        log_dir: args.log_dir.clone(),
     };
     let swarm = Swarm::start(cfg, print_physics, |line| {
         println!("{line}");

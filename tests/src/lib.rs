@@ -40,3 +40,38 @@ impl Rng {
         self.bytes(n)
     }
 }
+
+/// The fuzz harnesses' budget: X4_FUZZ_CASES, else 20,000 cases (what `cargo test` runs).
+pub fn fuzz_cases() -> usize {
+    std::env::var("X4_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000)
+}
+
+/// The fuzz harnesses' seed: X4_FUZZ_SEED, else `default`.
+pub fn fuzz_seed(default: u64) -> u64 {
+    std::env::var("X4_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// A scratch folder of a test, removed with everything in it when the test ends (also
+/// when it fails).
+pub struct ScratchDir(pub std::path::PathBuf);
+
+impl ScratchDir {
+    /// `x4-<name>-<pid>` in the temporary directory, empty.
+    pub fn new(name: &str) -> Self {
+        let p = std::env::temp_dir().join(format!("x4-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        ScratchDir(p)
+    }
+}
+
+impl Drop for ScratchDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}

@@ -20,11 +20,11 @@ use autopilot::link::ftp::server::MAX_SANDBOX_BYTES;
 use autopilot::link::ftp::{FtpServer, MAX_DATA, MemFiles, PAYLOAD_LEN, Payload, Sandbox, op};
 use autopilot::link::inbound::{Decoded, decode_datagram};
 use mavlink::dialects::common::MavMessage;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-use x4_tests::Rng;
+use x4_tests::{Rng, ScratchDir, fuzz_cases, fuzz_seed};
 
 const SECRET: &[u8] = b"the file beside the sandbox";
 
@@ -159,30 +159,11 @@ fn dir_bytes(p: &Path) -> u64 {
         .sum()
 }
 
-fn cases() -> usize {
-    std::env::var("X4_FUZZ_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(20_000)
-}
-
-struct Base(PathBuf);
-
-impl Drop for Base {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 #[test]
 fn hostile_ftp_requests_are_refused_and_nothing_outside_the_sandbox_changes() {
-    let seed = std::env::var("X4_FUZZ_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0x5EED_F7B0_u64);
-    let base = Base(std::env::temp_dir().join(format!("x4-fuzz-ftp-{}", std::process::id())));
+    let seed = fuzz_seed(0x5EED_F7B0_u64);
+    let base = ScratchDir::new("fuzz-ftp");
     let b = base.0.clone();
-    let _ = std::fs::remove_dir_all(&b);
     std::fs::create_dir_all(b.join("outside")).unwrap();
     std::fs::create_dir_all(b.join("sandbox/dir")).unwrap();
     std::fs::write(b.join("outside/secret.txt"), SECRET).unwrap();
@@ -193,7 +174,7 @@ fn hostile_ftp_requests_are_refused_and_nothing_outside_the_sandbox_changes() {
     files.insert("/etc/extras/component_general.json", vec![b'{'; 3000]);
     let mut server = FtpServer::new(Sandbox::new(b.join("sandbox")), Arc::new(files));
     let mut rng = Rng(seed | 1);
-    let n = cases();
+    let n = fuzz_cases();
     let t0 = Instant::now();
     let (mut acks, mut naks, mut decoded) = (0usize, 0usize, 0usize);
     for i in 0..n {

@@ -87,7 +87,7 @@ pub fn general_json(parameters_crc: u32) -> Value {
 }
 
 /// What a vehicle with parameter table `params` serves over FTP, its sandbox in `sandbox`.
-pub fn vehicle_files(params: &Params, sandbox: PathBuf) -> VehicleFiles {
+pub fn vehicle_files(params: &Params, sandbox: PathBuf, logs: PathBuf) -> VehicleFiles {
     let parameters = parameters_json(params).to_string().into_bytes();
     let general = general_json(crc32(&parameters)).to_string().into_bytes();
     let general_crc = crc32(&general);
@@ -98,6 +98,7 @@ pub fn vehicle_files(params: &Params, sandbox: PathBuf) -> VehicleFiles {
         sandbox,
         metadata: Arc::new(files),
         general_crc,
+        logs,
     }
 }
 
@@ -106,6 +107,14 @@ pub fn vehicle_files(params: &Params, sandbox: PathBuf) -> VehicleFiles {
 pub fn default_sandbox(sysid: u8) -> PathBuf {
     std::env::temp_dir()
         .join(format!("x4-sitl-ftp-{}", std::process::id()))
+        .join(format!("vehicle-{sysid}"))
+}
+
+/// The log folder of system `sysid` when no `--log-dir` is given: a folder of this process
+/// in the temporary directory, as the FTP sandbox's (created at the first log).
+pub fn default_log_dir(sysid: u8) -> PathBuf {
+    std::env::temp_dir()
+        .join(format!("x4-sitl-logs-{}", std::process::id()))
         .join(format!("vehicle-{sysid}"))
 }
 
@@ -140,7 +149,7 @@ mod tests {
         for p in list {
             assert!(p["shortDesc"].is_string(), "{p}");
         }
-        let files = vehicle_files(&params, PathBuf::from("unused"));
+        let files = vehicle_files(&params, PathBuf::from("unused"), PathBuf::from("unused"));
         let comps: Vec<&[u8]> = vec![b"etc", b"extras", b"component_general.json"];
         let general = files.metadata.get(&comps).unwrap();
         assert_eq!(crc32(&general), files.general_crc);

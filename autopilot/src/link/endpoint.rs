@@ -28,6 +28,13 @@ use tokio::sync::{broadcast, watch};
 /// silent peers, the log's flush. Telemetry does not wait on it.
 const TICK: Duration = Duration::from_millis(50);
 
+/// How often a log download sends its next replies (only while one is under way).
+const LOG_TICK: Duration = Duration::from_millis(2);
+
+/// Log replies sent per [`LOG_TICK`] at most: 8 LOG_DATA every 2 ms is 360 kB/s of log, a
+/// few times the telemetry streams, which keep their rates beside it.
+const LOG_BURST: usize = 8;
+
 /// What one endpoint needs to know.
 #[derive(Debug, Clone)]
 pub struct EndpointConfig {
@@ -57,6 +64,8 @@ pub struct VehicleFiles {
     pub metadata: Arc<super::ftp::MemFiles>,
     /// CRC32 of the general metadata file, for COMPONENT_METADATA.
     pub general_crc: u32,
+    /// The vehicle's flight log folder, served over the log protocol (PX4's `log`).
+    pub logs: std::path::PathBuf,
 }
 
 /// The state of one running link.
@@ -73,6 +82,9 @@ pub(super) struct Endpoint {
     pub(super) requests: tokio::sync::mpsc::Sender<Request>,
     pub(super) telemetry: LatestTelemetry,
     pub(super) ftp: super::ftp::FtpServer,
+    pub(super) logs: super::log_transfer::LogServer<super::log_transfer::DirStore>,
+    /// Who the log replies go to: the last asker's address, system and component.
+    pub(super) log_peer: Option<(SocketAddr, u8, u8)>,
 }
 
 /// Runs one link until `shutdown` turns true. `sock` is bound already; `out` shares its
@@ -99,12 +111,18 @@ pub async fn run(
             super::ftp::Sandbox::new(cfg.files.sandbox.clone()),
             cfg.files.metadata.clone(),
         ),
+        logs: super::log_transfer::LogServer::new(super::log_transfer::DirStore::new(
+            cfg.files.logs.clone(),
+        )),
+        log_peer: None,
         sock,
         cfg,
     };
     let mut buf = vec![0u8; 65_536];
     let mut tick = tokio::time::interval(TICK);
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut log_tick = tokio::time::interval(LOG_TICK);
+    log_tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     loop {
         tokio::select! {
             r = ep.sock.recv_from(&mut buf) => {
@@ -115,6 +133,7 @@ pub async fn run(
                 }
             }
             _ = tick.tick() => ep.tick().await,
+            _ = log_tick.tick(), if ep.logs.busy() => ep.send_logs().await,
             out = outbox.recv() => match out {
                 Ok(o) => ep.outgoing(&o).await,
                 Err(broadcast::error::RecvError::Lagged(_)) => {}
@@ -217,6 +236,10 @@ impl Endpoint {
             self.file_transfer(&f.payload, from, sys).await;
             return;
         }
+        if let Some(req) = super::log_transfer::request_of(&msg) {
+            self.log_request(req, from, sys, comp).await;
+            return;
+        }
         if let MavMessage::HEARTBEAT(h) = &msg {
             if let Some(kind) = classify(h, sys, self.cfg.leader_system)
                 && self.beats.pass(kind, Instant::now())
@@ -302,6 +325,33 @@ impl Endpoint {
                 },
             );
             self.send_to(&m, from).await;
+        }
+    }
+
+    /// One log request: its replies go to the asker, `LOG_BURST` at a time (the rest at the
+    /// next ticks).
+    async fn log_request(
+        &mut self,
+        req: super::log_transfer::LogRequest,
+        from: SocketAddr,
+        sys: u8,
+        comp: u8,
+    ) {
+        self.log_peer = Some((from, sys, comp));
+        if let Err(why) = self.logs.handle(req) {
+            self.notice(&why, from).await;
+        }
+        self.send_logs().await;
+    }
+
+    /// Sends up to `LOG_BURST` waiting log replies to the last asker.
+    async fn send_logs(&mut self) {
+        let Some((to, _, _)) = self.log_peer else {
+            return;
+        };
+        for r in self.logs.poll(LOG_BURST) {
+            let m = super::log_transfer::message_of(r);
+            self.send_to(&m, to).await;
         }
     }
 

@@ -1,7 +1,7 @@
 //! Every vehicle's two links, bound and run until shutdown, and the one thread that streams
 //! their telemetry.
 
-use super::component_metadata::default_sandbox;
+use super::component_metadata::{default_log_dir, default_sandbox};
 use super::endpoint::{EndpointConfig, VehicleFiles, run};
 use super::host::VehicleLink;
 use super::outlet::Outlet;
@@ -71,6 +71,7 @@ pub async fn serve_signed(
                 sandbox: default_sandbox(v.system_id),
                 metadata: Arc::default(),
                 general_crc: 0,
+                logs: default_log_dir(v.system_id),
             })
         });
         let tlog = match &tlog_dir {

@@ -57,6 +57,7 @@ impl Live {
                     signing: Arc::new(Signing::off()),
                     leader: None,
                     ftp_root: None,
+                    log_dir: None,
                 };
                 let (w, tx) = (windows.clone(), tx.clone());
                 let report = move |r| match r {

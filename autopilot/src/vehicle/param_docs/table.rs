@@ -6,7 +6,7 @@ use super::Row;
 
 use super::values::{
     DRYDEN, FENCE_ACTION, FOLLOW_ALT, LINK_LOSS, LOW_BATTERY, OFFBOARD_LOSS, ON_OFF, ORBIT_YAW,
-    RTL_TYPE, THR_CURVE, TURB_FIELD,
+    RTL_TYPE, SDLOG_MODE, THR_CURVE, TURB_FIELD,
 };
 
 /// Every documented parameter with a fixed name.
@@ -730,6 +730,15 @@ pub(super) const TABLE: &[Row] = &[
         "Simulation",
         0,
         &[],
+    ),
+    (
+        "SDLOG_MODE",
+        "Logging Mode",
+        "Determines when to start and stop logging. By default, logging is started when arming the system, and stopped when disarming. A new value applies from the next log on.",
+        "",
+        "SD Logging",
+        0,
+        SDLOG_MODE,
     ),
     (
         "SIM_DRYDEN",

@@ -74,6 +74,12 @@ pub(super) const THR_CURVE: &[(i32, &str)] = &[(0, "Rescale to hover thrust"), (
 pub(super) const ON_OFF: &[(i32, &str)] = &[(0, "Disabled"), (1, "Enabled")];
 pub(super) const DRYDEN: &[(i32, &str)] =
     &[(0, "Off"), (1, "Light"), (2, "Moderate"), (3, "Severe")];
+pub(super) const SDLOG_MODE: &[(i32, &str)] = &[
+    (-1, "disabled"),
+    (0, "when armed until disarm (default)"),
+    (1, "from boot until disarm"),
+    (2, "from boot until shutdown"),
+];
 pub(super) const TURB_FIELD: &[(i32, &str)] = &[
     (0, "A stream per vehicle"),
     (1, "One frozen field for the swarm"),

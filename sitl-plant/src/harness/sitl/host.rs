@@ -1,6 +1,6 @@
 //! The simulation host's side of the vehicles' opaque requests: the SIM_* wind and battery
 //! parameters and MAV_CMD_INJECT_FAILURE, applied to the physics (wind field, battery, fault
-//! schedule) at a step boundary. The flight controller never sees these: it meets the wind,
+//! schedule) at a step boundary, and SDLOG_MODE, kept for the host's flight logs. The flight controller never sees these: it meets the wind,
 //! the drained pack and the fault.
 
 use crate::harness::world::SimAgent;
@@ -9,6 +9,7 @@ use crate::physics::{
     TurbulenceModel,
 };
 use autopilot::hal::{ROTOR_COUNT, TimeUs};
+use autopilot::link::ulog::LogMode;
 use autopilot::vehicle::{HostRequest, ParamDef};
 use nalgebra::Vector3;
 
@@ -32,6 +33,9 @@ pub fn host_params() -> Vec<ParamDef> {
         // at hover, stopping at SIM_BAT_MIN_PCT % (PX4 SITL's battery speed-up)
         ParamDef::real("SIM_BAT_DRAIN", 0.0, 0.0, 86_400.0).for_host(),
         ParamDef::real("SIM_BAT_MIN_PCT", 50.0, 0.0, 100.0).for_host(),
+        // the host keeps the flight logs: -1 none, 0 arm to disarm, 1 boot to disarm,
+        // 2 boot until the simulation stops
+        ParamDef::int("SDLOG_MODE", 0, -1, 2).for_host(),
     ]
 }
 
@@ -44,6 +48,7 @@ pub struct HostState {
     model: TurbulenceModel,
     battery_drain: f64,
     battery_floor_pct: f64,
+    log_mode: LogMode,
     seed: u64,
     index: usize,
 }
@@ -58,6 +63,7 @@ impl HostState {
             model: TurbulenceModel::Independent,
             battery_drain: 0.0,
             battery_floor_pct: 50.0,
+            log_mode: LogMode::ArmToDisarm,
             seed,
             index,
         }
@@ -69,6 +75,11 @@ impl HostState {
         let alt = agent.body.state().altitude();
         self.turbulence
             .map(|l| Turbulence::of_model(self.model, l, self.seed, self.index, alt))
+    }
+
+    /// When this vehicle's flight logs begin and end (SDLOG_MODE).
+    pub fn log_mode(&self) -> LogMode {
+        self.log_mode
     }
 
     /// Applies `r` to `agent` at `now`; returns what happened, for the console.
@@ -122,6 +133,7 @@ impl HostState {
                                 min_fraction: self.battery_floor_pct / 100.0,
                             }));
                     }
+                    "SDLOG_MODE" => self.log_mode = LogMode::from_param(v),
                     _ => return format!("unknown host parameter {name} ignored"),
                 }
                 format!("{name} = {v}")

@@ -10,6 +10,7 @@
 
 pub mod contact;
 pub mod cpu;
+pub mod flight_logs;
 pub mod host;
 pub mod leader_flight;
 pub mod paced_loop;
@@ -27,8 +28,10 @@ use autopilot::link::host::{HostBus, Outgoing, ReplyTo};
 use autopilot::link::rates::LinkKind;
 use autopilot::vehicle::{Impact, TangentPlane, Telemetry, Vehicle, VehicleConfig, VehicleEvent};
 use contact::ContactWatch;
+use flight_logs::FlightLogs;
 use host::{HostState, host_params};
 use nalgebra::Vector3;
+use std::path::PathBuf;
 
 /// How the swarm is built.
 #[derive(Debug, Clone, Copy)]
@@ -77,6 +80,8 @@ pub struct SitlWorld {
     /// Each vehicle's events raised by this step's commands, already on the console
     /// (with their sender) and handed to its links with the tick's, in the order raised.
     pending: Vec<Vec<VehicleEvent>>,
+    /// Each vehicle's flight logs (none until [`SitlWorld::log_flights`]).
+    logs: Option<FlightLogs>,
 }
 
 impl SitlWorld {
@@ -136,6 +141,7 @@ impl SitlWorld {
             contacts: ContactWatch::default(),
             watches: vec![Watch::default(); n],
             pending: vec![Vec::new(); n],
+            logs: None,
         }
     }
 
@@ -170,6 +176,11 @@ impl SitlWorld {
     /// What the host did with simulation requests since the last call (for the console).
     pub fn drain_notes(&mut self) -> Vec<String> {
         std::mem::take(&mut self.notes)
+    }
+
+    /// Logs each vehicle's flights as PX4 does (SDLOG_MODE): vehicle `i` into `folders[i]`.
+    pub fn log_flights(&mut self, folders: Vec<PathBuf>, plane: TangentPlane) {
+        self.logs = Some(FlightLogs::new(folders, plane));
     }
 
     /// Direct access to vehicle `i` and its airframe (tests, the scenario hook).
@@ -222,6 +233,12 @@ impl SitlWorld {
             }
             self.watches[i].telemetry(&tel, !a.body.on_ground());
             bus.publish(i, &tel);
+            if let Some(logs) = self.logs.as_mut()
+                && let Some(note) = logs.record(i, &tel, self.hosts[i].log_mode())
+            {
+                console::vehicle(tracing::Level::INFO, sysid, now, &note, None);
+                self.notes.push(format!("vehicle {sysid}: {note}"));
+            }
             step_plant(a, &motor, now, self.dt);
         }
         bus.publish_time(now);

@@ -5,7 +5,7 @@
 
 use super::paced_loop::{SitlReport, run_paced};
 use super::{SitlOptions, SitlWorld};
-use autopilot::link::component_metadata::{self, default_sandbox};
+use autopilot::link::component_metadata::{self, default_log_dir, default_sandbox};
 use autopilot::link::endpoint::VehicleFiles;
 use autopilot::link::host::bus;
 use autopilot::link::ports::PortPlan;
@@ -42,6 +42,9 @@ pub struct SwarmConfig {
     /// The folder holding each vehicle's FTP sandbox (`vehicle-<sysid>`); `None`: one of
     /// this process in the temporary directory.
     pub ftp_root: Option<PathBuf>,
+    /// The folder holding each vehicle's flight logs (`vehicle-<sysid>/<date>/<time>.ulg`);
+    /// `None`: one of this process in the temporary directory.
+    pub log_dir: Option<PathBuf>,
 }
 
 /// Why a swarm did not start.
@@ -66,10 +69,15 @@ fn vehicle_files(world: &mut SitlWorld, cfg: &SwarmConfig) -> Vec<Arc<VehicleFil
                 Some(root) => root.join(format!("vehicle-{}", v.system_id)),
                 None => default_sandbox(v.system_id),
             };
+            let logs = match &cfg.log_dir {
+                Some(root) => root.join(format!("vehicle-{}", v.system_id)),
+                None => default_log_dir(v.system_id),
+            };
             let (vehicle, _) = world.vehicle_mut(v.index)?;
             Some(Arc::new(component_metadata::vehicle_files(
                 vehicle.params(),
                 sandbox,
+                logs,
             )))
         })
         .collect()
@@ -115,6 +123,10 @@ impl Swarm {
         };
         let (links, host) = bus(&world.initial_telemetry());
         let files = vehicle_files(&mut world, &cfg);
+        world.log_flights(
+            files.iter().map(|f| f.logs.clone()).collect(),
+            cfg.world.plane,
+        );
         // the leader runs on the simulation's own clock, published by the physics thread
         let clock = LeaderClock::Simulation {
             clock: host.clock(),
