@@ -237,7 +237,6 @@ impl SitlWorld {
                 && let Some(note) = logs.record(i, &tel, self.hosts[i].log_mode())
             {
                 console::vehicle(tracing::Level::INFO, sysid, now, &note, None);
-                self.notes.push(format!("vehicle {sysid}: {note}"));
             }
             step_plant(a, &motor, now, self.dt);
         }
