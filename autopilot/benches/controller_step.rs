@@ -10,7 +10,7 @@
 //! carry a small tracking error so the observers and sliding surfaces are never idle.
 
 use autopilot::control::{AirframeModel, ControllerKind, FlightController, Setpoint, Tuning};
-use autopilot::hal::{SensorFrame, TimeUs};
+use autopilot::hal::{SensorFrame, SensorTimes, TimeUs};
 use divan::{Bencher, black_box};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -50,6 +50,7 @@ fn sample(t: f64, manoeuvre: bool, m: &AirframeModel) -> (Setpoint, SensorFrame)
         accel: Vector3::new(0.0, 0.0, -f.norm()) + wobble,
         rotor_speed: [m.hover_speed(); 4],
         power: None,
+        sampled: SensorTimes::all(TimeUs::from_secs_f64(t)),
     };
     (sp, frame)
 }

@@ -6,9 +6,11 @@
 mod motor_command;
 mod rotor_layout;
 mod sensor_frame;
+mod sensor_times;
 mod time;
 
 pub use motor_command::MotorCommand;
 pub use rotor_layout::{ROTOR_COUNT, RotorGeometry, px4_quad_x};
 pub use sensor_frame::{PowerReading, SensorFrame};
+pub use sensor_times::SensorTimes;
 pub use time::TimeUs;

@@ -1,6 +1,6 @@
 //! What flight code knows of the world at one step.
 
-use super::{ROTOR_COUNT, TimeUs};
+use super::{ROTOR_COUNT, SensorTimes, TimeUs};
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +27,8 @@ pub struct SensorFrame {
     pub rotor_speed: [f64; ROTOR_COUNT],
     /// The power module's reading of the flight pack, when the vehicle has one.
     pub power: Option<PowerReading>,
+    /// When each sensor behind the frame last delivered (all `time` while they work).
+    pub sampled: SensorTimes,
 }
 
 /// What a power module measures of the flight pack: the voltage at its terminals (sagging
@@ -52,6 +54,7 @@ impl SensorFrame {
             accel: Vector3::new(0.0, 0.0, -gravity),
             rotor_speed: [0.0; ROTOR_COUNT],
             power: None,
+            sampled: SensorTimes::all(time),
         }
     }
 }

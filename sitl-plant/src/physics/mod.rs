@@ -34,6 +34,7 @@ mod params;
 mod params_file;
 mod rk4;
 mod seeding;
+mod sensor_failures;
 mod sensors;
 mod state;
 pub mod turbulence;
@@ -48,6 +49,7 @@ pub use params::{Inertia, VehicleParams};
 pub use params_file::ParamsError;
 pub use rk4::{DEFAULT_DT, rk4_step};
 pub use seeding::{RandomUse, seeded_rng};
+pub use sensor_failures::{SensorFailures, SensorUnit};
 pub use sensors::{RotorChannel, SensorModel, Sensors, VectorChannel};
 pub use state::{Inputs, PlantDerivative, PlantState};
 pub use turbulence::{

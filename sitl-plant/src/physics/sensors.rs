@@ -2,7 +2,8 @@
 
 use super::SimVehicle;
 use super::seeding::{RandomUse, seeded_rng};
-use autopilot::hal::{ROTOR_COUNT, SensorFrame, TimeUs};
+use super::sensor_failures::SensorFailures;
+use autopilot::hal::{ROTOR_COUNT, SensorFrame, SensorTimes, TimeUs};
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -104,6 +105,7 @@ pub struct Sensors {
     model: SensorModel,
     rng: ChaCha8Rng,
     history: VecDeque<SensorFrame>,
+    failures: SensorFailures,
 }
 
 impl Sensors {
@@ -114,12 +116,18 @@ impl Sensors {
             model,
             rng: seeded_rng(seed, vehicle_index, RandomUse::Sensors),
             history: VecDeque::with_capacity(model.max_delay() + 1),
+            failures: SensorFailures::default(),
         }
     }
 
     /// The model in force.
     pub fn model(&self) -> &SensorModel {
         &self.model
+    }
+
+    /// The sensor failures in force (MAV_CMD_INJECT_FAILURE), to change them while running.
+    pub fn failures_mut(&mut self) -> &mut SensorFailures {
+        &mut self.failures
     }
 
     /// The exact frame for `vehicle` as it is now, stamped `time`.
@@ -134,6 +142,7 @@ impl Sensors {
             accel: vehicle.specific_force(),
             rotor_speed: s.rotor_speed,
             power: None,
+            sampled: SensorTimes::all(time),
         }
     }
 
@@ -169,6 +178,7 @@ impl Sensors {
                 *w += m.rotor_speed.sigma * n;
             }
         }
+        self.failures.apply(&mut frame);
         frame
     }
 

@@ -5,8 +5,8 @@
 
 use crate::harness::world::SimAgent;
 use crate::physics::{
-    DrainSpeedUp, Fault, FaultKind, FaultSchedule, GustPulse, Turbulence, TurbulenceIntensity,
-    TurbulenceModel,
+    DrainSpeedUp, Fault, FaultKind, FaultSchedule, GustPulse, SensorUnit, Turbulence,
+    TurbulenceIntensity, TurbulenceModel,
 };
 use autopilot::hal::{ROTOR_COUNT, TimeUs};
 use autopilot::link::ulog::LogMode;
@@ -138,7 +138,18 @@ impl HostState {
                 }
                 format!("{name} = {v}")
             }
-            HostRequest::InjectFailure { kind, instance, .. } => {
+            HostRequest::InjectFailure {
+                unit,
+                kind,
+                instance,
+            } => {
+                if let Some(sensor) = SensorUnit::from_mavlink(*unit) {
+                    // the vehicle passes on only OK (0) and OFF (1)
+                    let off = *kind == 1;
+                    agent.sensors.failures_mut().set_off(sensor, off);
+                    let state = if off { "off" } else { "ok" };
+                    return format!("sensor {sensor:?} {state}");
+                }
                 let rotors: Vec<usize> = if *instance == 0 {
                     (0..ROTOR_COUNT).collect()
                 } else {
