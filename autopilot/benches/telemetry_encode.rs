@@ -11,8 +11,8 @@ use autopilot::link::frames::encode;
 use autopilot::link::outbound::stream;
 use autopilot::link::rates::{LinkKind, default_rates};
 use autopilot::vehicle::{
-    BatteryStatus, BatteryWarning, FlightMode, LandedState, MissionProgress, TangentPlane,
-    Telemetry,
+    BatteryStatus, BatteryWarning, FlightMode, LandedState, MissionProgress, SensorHealth,
+    TangentPlane, Telemetry,
 };
 use divan::{Bencher, black_box};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -55,6 +55,7 @@ fn flying() -> Telemetry {
             time_remaining_s: Some(1675.0),
         }),
         throttle: 0.5,
+        health: SensorHealth::ALL_OK,
     }
 }
 

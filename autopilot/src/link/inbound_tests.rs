@@ -7,6 +7,7 @@
 use super::*;
 use crate::hal::TimeUs;
 use crate::link::mav_cmd::LinkCommand;
+use crate::vehicle::SensorHealth;
 use crate::vehicle::{FlightMode, LandedState, MissionProgress, OffboardSetpoint};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -32,6 +33,7 @@ fn tel() -> Telemetry {
         mission: MissionProgress::default(),
         battery: None,
         throttle: 0.0,
+        health: SensorHealth::ALL_OK,
     }
 }
 

@@ -107,6 +107,23 @@ fn sensors() -> mav::MavSysStatusSensor {
     )
 }
 
+/// The sensors present but not delivering: their SYS_STATUS health bits are cleared (GPS's
+/// is what MAVSDK's `is_global_position_ok` and `is_local_position_ok` read).
+fn unhealthy(t: &Telemetry) -> mav::MavSysStatusSensor {
+    use mav::MavSysStatusSensor as S;
+    let h = t.health;
+    [
+        (h.gyro, S::MAV_SYS_STATUS_SENSOR_3D_GYRO),
+        (h.accel, S::MAV_SYS_STATUS_SENSOR_3D_ACCEL),
+        (h.mag, S::MAV_SYS_STATUS_SENSOR_3D_MAG),
+        (h.baro, S::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE),
+        (h.gnss, S::MAV_SYS_STATUS_SENSOR_GPS),
+    ]
+    .into_iter()
+    .filter(|(ok, _)| !ok)
+    .fold(S::empty(), |acc, (_, bit)| acc | bit)
+}
+
 /// One streamed message for telemetry `t` (None for ids this vehicle does not stream, or
 /// nothing to say yet). `unix_us` is the wall clock for SYSTEM_TIME.
 pub fn stream(id: u32, t: &Telemetry, plane: &TangentPlane, unix_us: u64) -> Option<MavMessage> {
@@ -120,7 +137,7 @@ pub fn stream(id: u32, t: &Telemetry, plane: &TangentPlane, unix_us: u64) -> Opt
         ids::SYS_STATUS => MavMessage::SYS_STATUS(mav::SYS_STATUS_DATA {
             onboard_control_sensors_present: sensors() | battery_sensor(t, false),
             onboard_control_sensors_enabled: sensors() | battery_sensor(t, false),
-            onboard_control_sensors_health: sensors() | battery_sensor(t, true),
+            onboard_control_sensors_health: (sensors() - unhealthy(t)) | battery_sensor(t, true),
             load: 200,
             voltage_battery: t.battery.map_or(u16::MAX, |b| millivolts(b.voltage)),
             current_battery: t.battery.map_or(-1, |b| centiamps(b.current)),
@@ -182,6 +199,9 @@ pub fn stream(id: u32, t: &Telemetry, plane: &TangentPlane, unix_us: u64) -> Opt
                 repr_offset_q: [0.0; 4],
             })
         }
+        // PX4 streams it only while the horizontal position is valid (MAVSDK's
+        // is_local_position_ok follows its arrival)
+        ids::LOCAL_POSITION_NED if !t.health.gnss => return None,
         ids::LOCAL_POSITION_NED => MavMessage::LOCAL_POSITION_NED(mav::LOCAL_POSITION_NED_DATA {
             time_boot_ms: boot_ms(t),
             x: local.x as f32,
@@ -432,7 +452,7 @@ pub fn mode_request(base: f32, main: f32, sub: f32) -> Option<FlightMode> {
 pub(crate) mod tests {
     use super::*;
     use crate::hal::TimeUs;
-    use crate::vehicle::MissionProgress;
+    use crate::vehicle::{MissionProgress, SensorHealth};
     use nalgebra::{UnitQuaternion, Vector3};
 
     /// A vehicle at rest 3 m up, at 1.5 s since boot (for the link's tests).
@@ -458,7 +478,33 @@ pub(crate) mod tests {
             mission: MissionProgress::default(),
             battery: None,
             throttle: 0.0,
+            health: SensorHealth::ALL_OK,
         }
+    }
+
+    #[test]
+    fn a_silent_sensor_clears_its_health_bit_and_without_gps_no_local_position_goes_out() {
+        use mav::MavSysStatusSensor as S;
+        let plane = TangentPlane::default();
+        let mut t = tel(true);
+        let health = |t: &Telemetry| match stream(ids::SYS_STATUS, t, &plane, 0) {
+            Some(MavMessage::SYS_STATUS(s)) => {
+                assert_eq!(s.onboard_control_sensors_present, sensors());
+                s.onboard_control_sensors_health
+            }
+            m => panic!("{m:?}"),
+        };
+        assert_eq!(health(&t), sensors());
+        assert!(stream(ids::LOCAL_POSITION_NED, &t, &plane, 0).is_some());
+        t.health.gnss = false;
+        t.health.mag = false;
+        assert_eq!(
+            health(&t),
+            sensors() - S::MAV_SYS_STATUS_SENSOR_GPS - S::MAV_SYS_STATUS_SENSOR_3D_MAG
+        );
+        assert!(stream(ids::LOCAL_POSITION_NED, &t, &plane, 0).is_none());
+        // the altitude is still known
+        assert!(stream(ids::GLOBAL_POSITION_INT, &t, &plane, 0).is_some());
     }
 
     #[test]

@@ -33,8 +33,10 @@ mod orbit;
 mod origins;
 mod param_docs;
 mod params;
+mod position_loss;
 mod power;
 mod rally;
+mod sensor_watch;
 mod settings;
 mod state;
 mod stick_attitude;
@@ -69,6 +71,7 @@ pub use params::{
     ParamOwner, Params,
 };
 pub use rally::{Destination, MAX_RALLY_POINTS, NAV_RALLY_POINT, RallyPoints};
+pub use sensor_watch::{Sensor, SensorHealth};
 pub use settings::{Settings, own_params};
 pub use state::{Vehicle, VehicleConfig};
 pub use telemetry::{MissionProgress, Telemetry};

@@ -55,6 +55,11 @@ pub struct Settings {
     pub jerk: f64,
     /// NAV_ACC_RAD: distance at which a waypoint counts as reached, m.
     pub acceptance: f64,
+    /// COM_POS_FS_DELAY: the GNSS-aided position older than this is lost, s.
+    pub pos_fs_delay: f64,
+    /// COM_POSCTL_NAVL: Position mode without a position lands (1) rather than falling back
+    /// to Altitude (0, PX4's default).
+    pub posctl_navl_land: bool,
     /// COM_OF_LOSS_T: offboard setpoints older than this end offboard, s.
     pub offboard_loss: f64,
     /// COM_DISARM_LAND: disarm this long after touchdown, s (negative: never).
@@ -196,6 +201,9 @@ pub fn own_params(sysid: u8, hover: f64) -> Vec<ParamDef> {
         ParamDef::real("COM_DL_LOSS_T", 10.0, 5.0, 300.0),
         ParamDef::int("NAV_DLL_ACT", 0, 0, 3),
         ParamDef::real("COM_OBC_LOSS_T", 5.0, 1.0, 60.0),
+        // position loss (sensor_watch.rs): PX4's names, defaults and ranges
+        ParamDef::int("COM_POS_FS_DELAY", 1, 1, 100),
+        ParamDef::int("COM_POSCTL_NAVL", 0, 0, 1),
         // formation-leader loss: this project's own (no PX4 equivalent)
         ParamDef::real("FMN_LDR_LOSS_T", 3.0, 1.0, 60.0),
         ParamDef::real("FMN_LDR_LAND_T", 10.0, 0.0, 300.0),
@@ -341,6 +349,8 @@ impl Settings {
             dl_loss: v("COM_DL_LOSS_T", 10.0),
             dll_action: v("NAV_DLL_ACT", 0.0),
             companion_loss: v("COM_OBC_LOSS_T", 5.0),
+            pos_fs_delay: v("COM_POS_FS_DELAY", 1.0),
+            posctl_navl_land: v("COM_POSCTL_NAVL", 0.0) >= 1.0,
             leader_loss: v("FMN_LDR_LOSS_T", 3.0),
             leader_land: v("FMN_LDR_LAND_T", 10.0),
             fence_horizontal: v("GF_MAX_HOR_DIST", 0.0),

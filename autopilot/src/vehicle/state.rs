@@ -18,6 +18,7 @@ use super::origins::Origins;
 use super::params::{ParamDef, Params};
 use super::power::{Motors, Power};
 use super::rally::RallyPoints;
+use super::sensor_watch::SensorWatch;
 use super::settings::{Settings, own_params};
 use super::telemetry::{MissionProgress, Telemetry};
 use crate::control::{AirframeModel, ControlTarget, ControllerKind, Setpoint, Tuning};
@@ -91,6 +92,10 @@ pub struct Vehicle {
     pub(super) last_setpoint: Option<Setpoint>,
     /// The sensor frame of this step.
     pub(super) frame: SensorFrame,
+    /// Which sensors have gone silent, and whether the landing flown now is the
+    /// position-loss descent (position_loss.rs).
+    pub(super) sensors: SensorWatch,
+    pub(super) blind_descent: bool,
     /// What the vehicle announces, until the host drains it.
     pub(super) events: Vec<VehicleEvent>,
     /// Arming, mode and landed state at the last step: a change sends a heartbeat at once.
@@ -129,6 +134,8 @@ impl Vehicle {
             battery: BatteryMonitor::default(),
             last_setpoint: None,
             frame,
+            sensors: SensorWatch::default(),
+            blind_descent: false,
             events: Vec::new(),
             last_state: (false, FlightMode::Hold, LandedState::OnGround),
             cfg,
@@ -263,7 +270,7 @@ impl Vehicle {
             ControlTarget::Trajectory(sp) => Some(sp),
             ControlTarget::Attitude(_) => None,
         };
-        let frame = self.frame;
+        let frame = self.control_frame(&target);
         match self.power.controller() {
             Some(c) => c.track(&frame, &target),
             None => self.hold_speed(IDLE_SPEED),
@@ -327,6 +334,7 @@ impl Vehicle {
             self.enter_hold(now, None);
         }
         self.stick_takeoff(now);
+        self.check_sensors(now);
         self.check_links(now);
         self.check_fence(now);
         self.check_battery(now);
@@ -377,6 +385,7 @@ impl Vehicle {
             },
             battery: self.battery.status(&self.settings.battery),
             throttle: (mean2 / hover2 * 0.5).clamp(0.0, 1.0),
+            health: self.sensors.health(),
         }
     }
 }

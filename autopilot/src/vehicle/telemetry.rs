@@ -4,6 +4,7 @@
 use super::battery::BatteryStatus;
 use super::mode::{FlightMode, LandedState};
 use super::orbit::OrbitStatus;
+use super::sensor_watch::SensorHealth;
 use crate::control::Setpoint;
 use crate::hal::{ROTOR_COUNT, TimeUs};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -67,4 +68,6 @@ pub struct Telemetry {
     pub battery: Option<BatteryStatus>,
     /// Throttle as the hover share of the collective (VFR_HUD), 0 to 1.
     pub throttle: f64,
+    /// Which sensors deliver (SYS_STATUS health bits).
+    pub health: SensorHealth,
 }

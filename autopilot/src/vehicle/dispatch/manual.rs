@@ -45,7 +45,7 @@ impl Vehicle {
     }
 
     /// Switches to a stick mode, which needs sticks (PX4 rejects it for now without them).
-    pub(super) fn enter_manual(&mut self, mode: FlightMode, now: TimeUs) -> Response {
+    pub(in crate::vehicle) fn enter_manual(&mut self, mode: FlightMode, now: TimeUs) -> Response {
         if self.stick_guide(mode).is_none() {
             return Response::Unsupported(format!("{} is not a stick mode", mode.name()));
         }

@@ -20,6 +20,9 @@ impl Vehicle {
         if self.flying() {
             return Response::Denied("Takeoff denied: already flying".into());
         }
+        if let Some(refused) = self.needs_position(FlightMode::Takeoff) {
+            return refused;
+        }
         let z = match altitude {
             None => None,
             Some(Altitude::Amsl(a)) if a.is_finite() => Some(self.cfg.plane.origin().alt_m - a),
@@ -59,6 +62,9 @@ impl Vehicle {
 
     /// Switches mode, checking that it can be flown from here.
     pub(in crate::vehicle) fn set_mode(&mut self, mode: FlightMode, now: TimeUs) -> Response {
+        if let Some(refused) = self.needs_position(mode) {
+            return refused;
+        }
         let flying = self.flying();
         match mode {
             FlightMode::Hold => {

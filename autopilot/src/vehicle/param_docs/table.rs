@@ -6,7 +6,7 @@ use super::Row;
 
 use super::values::{
     DRYDEN, FENCE_ACTION, FOLLOW_ALT, LINK_LOSS, LOW_BATTERY, OFFBOARD_LOSS, ON_OFF, ORBIT_YAW,
-    RTL_TYPE, SDLOG_MODE, THR_CURVE, TURB_FIELD,
+    POSCTL_NAVL, RTL_TYPE, SDLOG_MODE, THR_CURVE, TURB_FIELD,
 };
 
 /// Every documented parameter with a fixed name.
@@ -415,6 +415,24 @@ pub(super) const TABLE: &[Row] = &[
         "MAVLink",
         0,
         &[],
+    ),
+    (
+        "COM_POS_FS_DELAY",
+        "Loss of position failsafe activation delay",
+        "This sets number of seconds that the position checks need to be failed before the failsafe will activate. Here the check is the age of the last GNSS fix behind the position estimate.",
+        "s",
+        "Commander",
+        0,
+        &[],
+    ),
+    (
+        "COM_POSCTL_NAVL",
+        "Position mode navigation loss response",
+        "This sets the flight mode that will be used if navigation accuracy is no longer adequate for position control in manual Position mode.",
+        "",
+        "Commander",
+        0,
+        POSCTL_NAVL,
     ),
     (
         "COM_OF_LOSS_T",

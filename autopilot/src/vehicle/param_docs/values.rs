@@ -7,6 +7,7 @@ pub(super) const LINK_LOSS: &[(i32, &str)] = &[
     (2, "Return mode"),
     (3, "Land mode"),
 ];
+pub(super) const POSCTL_NAVL: &[(i32, &str)] = &[(0, "Altitude mode"), (1, "Land mode (descend)")];
 pub(super) const LOW_BATTERY: &[(i32, &str)] = &[
     (0, "Warning"),
     (1, "Return mode"),

@@ -218,6 +218,9 @@ impl SitlWorld {
             let frame = a.sense(now);
             let sysid = v.system_id();
             let (motor, tel) = v.tick(&frame, now);
+            // the telemetry first: a link answering an event (the heartbeat sent at once on a
+            // mode change) reads the state that raised it, not the step's before
+            bus.publish(i, &tel);
             let ticked = v
                 .drain_events()
                 .inspect(|e| console_event(&mut self.watches[i], sysid, now, e, None));
@@ -232,7 +235,6 @@ impl SitlWorld {
                 }
             }
             self.watches[i].telemetry(&tel, !a.body.on_ground());
-            bus.publish(i, &tel);
             if let Some(logs) = self.logs.as_mut()
                 && let Some(note) = logs.record(i, &tel, self.hosts[i].log_mode())
             {
