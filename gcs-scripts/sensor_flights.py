@@ -47,8 +47,9 @@ async def gps_off(url: str, grpc_port: int, out: str) -> dict:
     lat0, lon0 = w.pos.latitude_deg, w.pos.longitude_deg
     save(out, r)
 
-    await drone.failure.inject(FailureUnit.SENSOR_GPS, FailureType.OFF, 0)
+    # the vehicle's time just before the command leaves (HIGHRES_IMU's, a sample behind)
     t0 = w.t
+    await drone.failure.inject(FailureUnit.SENSOR_GPS, FailureType.OFF, 0)
     r["inject_accepted"] = True
     save(out, r)
     # each seen at its first poll (20 ms): the health going false and the mode turning
@@ -86,8 +87,8 @@ async def gps_off(url: str, grpc_port: int, out: str) -> dict:
     r["mode_after_disarm"] = w.mode
     save(out, r)
 
-    await drone.failure.inject(FailureUnit.SENSOR_GPS, FailureType.OK, 0)
     t1 = w.t
+    await drone.failure.inject(FailureUnit.SENSOR_GPS, FailureType.OK, 0)
     await w.until("health back", 5.0, lambda: health["global"] is True and health["local"] is True)
     r["health_back_after_s"] = w.t - t1
     r["texts"] = w.texts

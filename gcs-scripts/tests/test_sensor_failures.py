@@ -25,6 +25,9 @@ SPEED = 2
 # MAVSDK's health() lags by at most one HEARTBEAT period plus one SYS_STATUS period (1 Hz and
 # 5 Hz of wall time on the API link, in vehicle time) and the link's latency
 LAG = 1.2 * SPEED + 0.2
+# the script reads the vehicle's time from HIGHRES_IMU at 50 Hz of wall time: each reading is
+# up to a sample old, so an interval it measures is known to within one sample period
+IMU = SPEED / 50.0
 # each System's own mavsdk_server gRPC port, away from MAVSDK's default and the other tests'
 GRPC_BASE = 53000
 
@@ -38,10 +41,10 @@ def test_gps_off_at_20_m_is_noticed_reported_and_ends_in_a_soft_landing(tmp_path
     assert r.get("inject_accepted"), r
     # COM_POS_FS_DELAY 1 s without a fix, then at most one HEARTBEAT period until MAVSDK
     # shows it; the mode change comes with a HEARTBEAT of its own
-    assert 1.0 <= r["global_false_after_s"] <= 1.0 + LAG, r
-    assert 1.0 <= r["local_false_after_s"] <= 1.0 + LAG, r
+    assert 1.0 - IMU <= r["global_false_after_s"] <= 1.0 + LAG, r
+    assert 1.0 - IMU <= r["local_false_after_s"] <= 1.0 + LAG, r
     assert r["mode_after_loss"] == "LAND", r
-    assert 1.0 <= r["land_after_s"] <= 1.0 + 0.3 * SPEED, r
+    assert 1.0 - IMU <= r["land_after_s"] <= 1.0 + 0.3 * SPEED, r
     texts = r["texts"]
     assert "No valid local position estimate" in texts, texts
     assert "Failsafe activated: Autopilot disengaged, switching to Descend" in texts, texts

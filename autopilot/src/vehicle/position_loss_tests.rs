@@ -100,3 +100,33 @@ fn a_landing_under_way_goes_on_blind_and_nothing_acts_on_the_ground() {
         Response::TemporarilyRejected(_)
     ));
 }
+
+#[test]
+fn position_mode_falls_back_to_altitude_or_descends_as_com_posctl_navl_says() {
+    use crate::vehicle::manual::Sticks;
+    for (navl, mode, action) in [
+        (0.0, FlightMode::Altitude, "Altitude"),
+        (1.0, FlightMode::Land, "Descend"),
+    ] {
+        let mut f = Flight::hovering();
+        f.set("COM_POSCTL_NAVL", navl);
+        let sticks = VehicleCommand::ManualControl(Sticks::CENTRED);
+        f.ok(sticks.clone());
+        f.ok(VehicleCommand::SetMode(FlightMode::Position));
+        let fix = Some(f.t);
+        // the sticks keep coming (COM_RC_LOSS_T 0.5 s) while the fixes do not
+        for secs in [0.4, 0.4, 0.22] {
+            run(&mut f, secs, fix);
+            f.ok(sticks.clone());
+        }
+        assert_eq!(f.v.mode, mode, "COM_POSCTL_NAVL {navl}");
+        assert!(f.v.alarms.failsafe());
+        let said = format!("Failsafe activated: Autopilot disengaged, switching to {action}");
+        assert!(f.said(&said), "{:?}", f.texts);
+        // Altitude flies on without a position; a switch back to Position is refused
+        assert!(matches!(
+            f.v.command(VehicleCommand::SetMode(FlightMode::Position), f.t),
+            Response::TemporarilyRejected(_)
+        ));
+    }
+}
