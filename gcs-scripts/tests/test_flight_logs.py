@@ -70,6 +70,9 @@ def test_a_flight_is_logged_listed_downloaded_and_erased(tmp_path):
     rotors = topic("actuator_outputs")
     assert set(rotors["noutputs"]) == {4}
     assert float(np.max(rotors["output[0]"])) > 100.0  # rad/s while flying
+    # the console's messages are in the log, as PX4 logs them
+    texts = [m.message for m in log.logged_messages]
+    assert "Landing detected" in texts, texts
     bat = topic("battery_status")
     assert 10.0 < float(np.min(bat["voltage_v"])) <= float(np.max(bat["voltage_v"])) < 30.0
     assert float(bat["remaining"][-1]) <= float(bat["remaining"][0])

@@ -60,6 +60,9 @@ pub struct FlightRecorder {
     times: StatusTimes,
     /// The previous step's arming and landed state, to see them change.
     seen: Option<(bool, bool, crate::vehicle::FlightMode)>,
+    /// Console messages of this step given while no log was open: the log opening at this
+    /// step begins with them (the arming message, say).
+    held: Vec<u8>,
 }
 
 impl FlightRecorder {
@@ -74,6 +77,7 @@ impl FlightRecorder {
             said: None,
             times: StatusTimes::default(),
             seen: None,
+            held: Vec::new(),
         }
     }
 
@@ -97,8 +101,22 @@ impl FlightRecorder {
         self.pending.clear();
     }
 
+    /// Logs a console message (a STATUSTEXT) of severity `severity` (MAVLink's, which is
+    /// syslog's: 0 emergency to 7 debug) at `time_us`, as PX4 logs its console messages. Give
+    /// a step's messages before its [`FlightRecorder::record`].
+    pub fn text(&mut self, time_us: u64, severity: u8, text: &str) {
+        let level = b'0' + severity.min(7);
+        let out = if self.open {
+            &mut self.pending
+        } else {
+            &mut self.held
+        };
+        encoder::logged_string(out, level, time_us, text);
+    }
+
     /// Feeds one step's telemetry under SDLOG_MODE `mode`.
     pub fn record(&mut self, t: &Telemetry, mode: LogMode) -> LogEvent {
+        let held = std::mem::take(&mut self.held);
         self.track(t);
         let want = match mode {
             LogMode::Disabled => false,
@@ -112,6 +130,7 @@ impl FlightRecorder {
             }
             self.start(t);
             self.booted = true;
+            self.pending.extend_from_slice(&held);
             self.write_due(t, true);
             return LogEvent::Started;
         }
@@ -227,6 +246,26 @@ mod tests {
         assert_eq!(ev, [None, Started, None, Stopped, None]);
         assert!(!rec.is_logging());
         assert_eq!(&rec.pending()[..4], b"ULog");
+    }
+
+    /// The messages of the arming step open the log; those while disarmed are not kept.
+    #[test]
+    fn console_messages_are_logged_strings() {
+        let mut rec = FlightRecorder::new(TangentPlane::default());
+        let mut t = sample_telemetry(false);
+        rec.text(1, 6, "not logged");
+        rec.record(&t, LogMode::ArmToDisarm);
+        t.armed = true;
+        rec.text(2, 6, "Armed by external command");
+        assert_eq!(rec.record(&t, LogMode::ArmToDisarm), LogEvent::Started);
+        rec.text(3, 4, "Disarmed");
+        t.armed = false;
+        assert_eq!(rec.record(&t, LogMode::ArmToDisarm), LogEvent::Stopped);
+        let bytes = rec.pending();
+        let find = |s: &[u8]| bytes.windows(s.len()).any(|w| w == s);
+        assert!(find(b"6\x02\0\0\0\0\0\0\0Armed by external command"));
+        assert!(find(b"4\x03\0\0\0\0\0\0\0Disarmed"));
+        assert!(!find(b"not logged"));
     }
 
     #[test]

@@ -58,6 +58,14 @@ impl FlightLogs {
         }
     }
 
+    /// Logs a console message of vehicle `i` (MAVLink severity) at `time_us`; a step's
+    /// messages go before its [`FlightLogs::record`].
+    pub fn text(&mut self, i: usize, time_us: u64, severity: u8, text: &str) {
+        if let Some(v) = self.vehicles.get_mut(i) {
+            v.recorder.text(time_us, severity, text);
+        }
+    }
+
     /// Feeds vehicle `i`'s telemetry of this step under SDLOG_MODE `mode`; what a PX4
     /// console says of a log opened or closed (or of one that could not be written).
     pub fn record(&mut self, i: usize, t: &Telemetry, mode: LogMode) -> Option<String> {

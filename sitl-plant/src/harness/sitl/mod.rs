@@ -231,7 +231,14 @@ impl SitlWorld {
                         console::vehicle(tracing::Level::INFO, sysid, now, &note, None);
                         self.notes.push(format!("vehicle {sysid}: {note}"));
                     }
-                    other => bus.send(i, Outgoing::Event(other)),
+                    other => {
+                        if let (VehicleEvent::StatusText(sev, text), Some(logs)) =
+                            (&other, self.logs.as_mut())
+                        {
+                            logs.text(i, now.0, sev.mav(), text);
+                        }
+                        bus.send(i, Outgoing::Event(other))
+                    }
                 }
             }
             self.watches[i].telemetry(&tel, !a.body.on_ground());
