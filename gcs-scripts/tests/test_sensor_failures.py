@@ -6,9 +6,9 @@ softly and disarms; GPS back on the ground, the health is back.
 
 The flight is `sensor_flights.py` run by `flight_runner.fly`: in a process group of its own,
 killed with that group (and its mavsdk_server) if it overruns, its result read from a JSON
-file. Times are the vehicle's; the swarm runs at `--speed 2`, and MAVSDK's `health()` is
-refreshed by each HEARTBEAT (1 Hz of wall time, so every 2 s of vehicle time, and at once on
-a mode change).
+file. Times are the vehicle's; the swarm runs at `--speed 2`. The link streams on the
+vehicle's clock, and MAVSDK's `health()` is refreshed by each HEARTBEAT (1 Hz, and at once on
+a mode change) from the last SYS_STATUS (5 Hz on the API link).
 """
 
 import os
@@ -22,12 +22,12 @@ from flight_runner import fly  # noqa: E402
 from x4sitl import sitl  # noqa: E402
 
 SPEED = 2
-# MAVSDK's health() lags by at most one HEARTBEAT period plus one SYS_STATUS period (1 Hz and
-# 5 Hz of wall time on the API link, in vehicle time) and the link's latency
-LAG = 1.2 * SPEED + 0.2
-# the script reads the vehicle's time from HIGHRES_IMU at 50 Hz of wall time: each reading is
-# up to a sample old, so an interval it measures is known to within one sample period
-IMU = SPEED / 50.0
+# MAVSDK's health() lags by at most one HEARTBEAT period plus one SYS_STATUS period (1 s and
+# 0.2 s of vehicle time) and the link's latency
+LAG = 1.0 + 0.2 + 0.1 * SPEED
+# the script reads the vehicle's time from HIGHRES_IMU at 50 Hz: each reading is up to a
+# sample old, so an interval it measures is known to within one sample period
+IMU = 1.0 / 50.0
 # each System's own mavsdk_server gRPC port, away from MAVSDK's default and the other tests'
 GRPC_BASE = 53000
 
@@ -44,7 +44,7 @@ def test_gps_off_at_20_m_is_noticed_reported_and_ends_in_a_soft_landing(tmp_path
     assert 1.0 - IMU <= r["global_false_after_s"] <= 1.0 + LAG, r
     assert 1.0 - IMU <= r["local_false_after_s"] <= 1.0 + LAG, r
     assert r["mode_after_loss"] == "LAND", r
-    assert 1.0 - IMU <= r["land_after_s"] <= 1.0 + 0.3 * SPEED, r
+    assert 1.0 - IMU <= r["land_after_s"] <= 1.0 + 0.1 * SPEED, r
     texts = r["texts"]
     assert "No valid local position estimate" in texts, texts
     assert "Failsafe activated: Autopilot disengaged, switching to Descend" in texts, texts
