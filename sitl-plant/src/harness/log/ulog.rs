@@ -13,6 +13,7 @@
 //! <https://docs.px4.io/main/en/dev_log/ulog_file_format.html>.
 
 use super::{COLUMNS, Row};
+use autopilot::link::ulog::encoder::{header, info_text, message, subscribe};
 
 /// The ULog message every row is written as; its fields are [`COLUMNS`] with `t` as
 /// `timestamp`.
@@ -20,9 +21,6 @@ pub const MESSAGE: &str = "vehicle_step";
 
 /// The message id of [`MESSAGE`]'s subscription (the file has only this one).
 const MSG_ID: u16 = 0;
-
-/// "ULog", then the format's magic bytes and file version 1.
-const MAGIC: [u8; 8] = [0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35, 0x01];
 
 /// Bytes of one data message: 3 of message header, 2 of message id, the 8-byte timestamp
 /// and a 4-byte `float` for each column after `t`.
@@ -37,11 +35,8 @@ const INFO: [(&str, &str); 2] = [
 /// The file up to the first data message: header, definitions (flag bits, the format of
 /// [`MESSAGE`], information messages) and the subscription to [`MESSAGE`].
 pub fn definitions() -> Vec<u8> {
-    let mut out = Vec::with_capacity(2048);
-    out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&0u64.to_le_bytes()); // the log starts at t = 0
-    // Flag bits: no compatible or incompatible flags, no appended data.
-    message(&mut out, b'B', &[0u8; 40]);
+    // the log starts at t = 0; flag bits: no compatible or incompatible flags
+    let mut out = header(0);
     let mut format = format!("{MESSAGE}:uint64_t timestamp;");
     for name in &COLUMNS[1..] {
         format.push_str("float ");
@@ -50,17 +45,9 @@ pub fn definitions() -> Vec<u8> {
     }
     message(&mut out, b'F', format.as_bytes());
     for (key, value) in INFO {
-        let key = format!("char[{}] {key}", value.len());
-        let mut payload = Vec::with_capacity(1 + key.len() + value.len());
-        payload.push(key.len() as u8);
-        payload.extend_from_slice(key.as_bytes());
-        payload.extend_from_slice(value.as_bytes());
-        message(&mut out, b'I', &payload);
+        info_text(&mut out, key, value);
     }
-    let mut subscribe = vec![0u8]; // multi_id
-    subscribe.extend_from_slice(&MSG_ID.to_le_bytes());
-    subscribe.extend_from_slice(MESSAGE.as_bytes());
-    message(&mut out, b'A', &subscribe);
+    subscribe(&mut out, 0, MSG_ID, MESSAGE);
     out
 }
 
@@ -83,14 +70,6 @@ pub fn append_row(out: &mut Vec<u8>, row: &Row) {
 /// a time that is negative or not a number is 0.
 pub fn timestamp_us(t: f64) -> u64 {
     (t * 1e6).round().max(0.0) as u64
-}
-
-/// Appends one ULog message: its payload's size, its type, the payload.
-fn message(out: &mut Vec<u8>, kind: u8, payload: &[u8]) {
-    let size = u16::try_from(payload.len()).expect("a ULog definition fits in 64 KiB");
-    out.extend_from_slice(&size.to_le_bytes());
-    out.push(kind);
-    out.extend_from_slice(payload);
 }
 
 #[cfg(test)]
