@@ -6,7 +6,7 @@
 //! - [`recorder`]: when a log opens and closes (SDLOG_MODE) and what goes in it at each
 //!   step, from the telemetry and its simulated time alone (the same flight gives the
 //!   same bytes);
-//! - [`parse`]: a log read back into its messages.
+//! - [`mod@parse`]: a log read back into its messages.
 //!
 //! The files themselves are the host's: it writes what the recorder gives, and the link
 //! serves them over MAVLink's log protocol (`crate::link::log_transfer`).
