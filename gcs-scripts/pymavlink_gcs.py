@@ -36,17 +36,30 @@ class Gcs:
             m = self.c.recv_match(blocking=True, timeout=0.05)
             if m is None or m.get_srcSystem() != 1:
                 continue
-            if m.get_type() == "STATUSTEXT":
-                # MAVLink 2 chunking: texts over 50 characters come in pieces sharing an id
-                part = self.chunks.pop(m.id, "") + m.text
-                if m.id != 0 and len(m.text) == 50:
-                    self.chunks[m.id] = part
-                    continue
-                self.texts.append(part)
-                m.full = part
+            if m.get_type() == "STATUSTEXT" and not self._whole_text(m):
+                continue
             if m.get_type() == kind and cond(m):
                 return m
         return None
+
+    def _whole_text(self, m) -> bool:
+        """Joins MAVLink 2's STATUSTEXT chunks (texts over 50 characters come in pieces
+        sharing an id): True with `m.full` the whole text once it is complete."""
+        part = self.chunks.pop(m.id, "") + m.text
+        if m.id != 0 and len(m.text) == 50:
+            self.chunks[m.id] = part
+            return False
+        self.texts.append(part)
+        m.full = part
+        return True
+
+    def drain(self):
+        """Reads what queued up while nobody read (the vehicle streams its telemetry to every
+        ground station it has heard), keeping the texts: a full socket buffer would drop the
+        reply to the next request, where a ground station that reads all the time gets it."""
+        while (m := self.c.recv_match(blocking=False)) is not None:
+            if m.get_srcSystem() == 1 and m.get_type() == "STATUSTEXT":
+                self._whole_text(m)
 
     def pump(self, secs):
         """Heartbeats, streams the sticks and collects texts for `secs` s."""
@@ -57,6 +70,7 @@ class Gcs:
         return m.full if m is not None else None
 
     def set_param(self, name, value, kind):
+        self.drain()
         self.c.mav.param_set_send(1, 1, name.encode(), value, kind)
         got = self.recv("PARAM_VALUE", cond=lambda m: m.param_id == name)
         assert got is not None, name
@@ -64,12 +78,14 @@ class Gcs:
     def set_mode(self, main, timeout=5.0):
         """MAV_CMD_DO_SET_MODE with PX4's custom main mode `main`, as QGroundControl sends
         it; its COMMAND_ACK (None: no answer)."""
+        self.drain()
         self.c.mav.command_long_send(1, 1, mav.MAV_CMD_DO_SET_MODE, 0,
                                      mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, main, 0, 0, 0, 0, 0)
         return self.recv("COMMAND_ACK", timeout, cond=lambda m: m.command == mav.MAV_CMD_DO_SET_MODE)
 
     def arm(self, timeout=5.0):
         """MAV_CMD_COMPONENT_ARM_DISARM 1; its COMMAND_ACK (None: no answer)."""
+        self.drain()
         self.c.mav.command_long_send(1, 1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
         return self.recv("COMMAND_ACK", timeout,
                          cond=lambda m: m.command == mav.MAV_CMD_COMPONENT_ARM_DISARM)
