@@ -121,6 +121,9 @@ async def offboard(url: str, grpc_port: int, out: str) -> dict:
     tilt_thrust = hover / math.cos(math.radians(10.0))
     await drone.offboard.set_attitude(Attitude(0.0, 0.0, heading, hover))
     await drone.offboard.start()
+    # start() returns on the COMMAND_ACK; the mode reaches the telemetry stream with the
+    # next HEARTBEAT, a moment later
+    await w.until("Offboard", 3.0, lambda: w.mode == "OFFBOARD")
     r["offboard_started"] = w.mode
     z0 = loc.pv[3]
     errors = []
